@@ -1,0 +1,104 @@
+"""The ``fibrotaxis`` command: thin over the library.
+
+    fibrotaxis scenes                              list the built-in scenes
+    fibrotaxis params SCENE [--set k=v ...] [--json]
+    fibrotaxis mesh SCENE --out DIR [--set k=v ...] [--resolution coarse|medium|fine]
+
+SCENE is a built-in name or a path to a TOML file. A scene that cannot be run is reported in one
+line on stderr with exit status 2, before any compute.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from .scene import RESOLUTIONS, SceneError, builtin_names, load
+
+
+def _scene_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scene", help="built-in scene name or path to a TOML file")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scene key, e.g. --set solid.E=10e3 (repeatable)")
+    p.add_argument("--resolution", choices=list(RESOLUTIONS), help="mesh preset (numerics.resolution)")
+
+
+def _load(args):
+    overrides = list(args.overrides)
+    if getattr(args, "resolution", None):
+        overrides.append(f"numerics.resolution={args.resolution}")
+    return load(args.scene, overrides)
+
+
+def cmd_scenes(args) -> int:
+    for name in builtin_names():
+        print(f"{name:<16} {load(name)['scene']['description']}")
+    return 0
+
+
+def cmd_params(args) -> int:
+    from .parameters import dimensionless
+    scene = _load(args)
+    dimless = dimensionless(scene)
+    if args.json:
+        print(json.dumps(dict(dimless.eight(), **{k: v for k, v in dimless.as_dict().items()
+                                                  if k not in dimless.eight()})))
+    else:
+        print(f"scene {scene.name}: physics {', '.join(scene.physics)}")
+        print(dimless.describe())
+    return 0
+
+
+def cmd_mesh(args) -> int:
+    scene = _load(args)
+    from . import compat  # noqa: F401  (VTK before dolfinx)
+    from . import io, output
+    from .meshes import from_scene
+    from .parameters import dimensionless
+    dimless = dimensionless(scene)
+    out = output.prepare(args.out, scene, dimless)
+    md = from_scene(scene, dimless.length)
+    m = md.mesh
+    tdim = m.topology.dim
+    ncells = m.topology.index_map(tdim).size_global
+    nverts = m.topology.index_map(0).size_global
+    xdmf = io.write_mesh(md, out / "mesh.xdmf")
+    sizes = scene.mesh_sizes()
+    output.say(f"scene {scene.name}: {tdim}D mesh, {ncells} cells, {nverts} vertices; h at the "
+               f"interfaces {sizes['h_interface'] * 1e6:.3g} um = eps/"
+               f"{scene['numerics']['eps'] / sizes['h_interface']:.3g}, far {sizes['h_far'] * 1e6:.3g} um"
+               f" (lengths in R = {dimless.length * 1e6:.4g} um)")
+    output.say(f"  {xdmf}")
+    if m.comm.rank == 0 and m.comm.size == 1 and scene["outputs"]["pictures"]:
+        from .plotting import mesh_picture
+        output.say(f"  {mesh_picture(md, out / 'mesh.png', title=f'{scene.name}: mesh and tags')}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="fibrotaxis", description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("scenes", help="list the built-in scenes").set_defaults(func=cmd_scenes)
+    p = sub.add_parser("params", help="print the dimensionless numbers of a scene")
+    _scene_args(p)
+    p.add_argument("--json", action="store_true", help="one JSON object")
+    p.set_defaults(func=cmd_params)
+    p = sub.add_parser("mesh", help="build a scene's mesh; write XDMF with tags and a PNG")
+    _scene_args(p)
+    p.add_argument("--out", required=True, help="output folder")
+    p.set_defaults(func=cmd_mesh)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except SceneError as err:
+        print(f"fibrotaxis: error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

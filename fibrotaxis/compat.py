@@ -1,0 +1,99 @@
+"""Every difference between the dolfinx releases we support, in one place.
+
+Debian 12 ships dolfinx 0.5.2 (ufl 2022.2), Debian 13 dolfinx 0.9.0 (ufl 2024.2). The rest of
+the code calls these functions and never tests the version itself.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+
+# dolfinx 0.5.2 switches the interpreter to RTLD_GLOBAL; VTK (pyvista) loaded after it binds its
+# C++ symbols into dolfinx's libraries and aborts when rendering. Loading VTK first avoids it
+# (importing pyvista is not enough: it loads VTK lazily). Harmless on 0.9.
+if "dolfinx" not in sys.modules and importlib.util.find_spec("vtkmodules") is not None:
+    import vtkmodules.all  # noqa: F401
+
+import dolfinx  # noqa: E402
+import dolfinx.fem.petsc  # noqa: E402,F401  (makes dolfinx.fem.petsc available on 0.5.2)
+import dolfinx.io  # noqa: E402
+import dolfinx.plot  # noqa: E402
+
+__all__ = ["DOLFINX_VERSION", "model_to_mesh", "write_meshtags", "vtk_mesh", "jit_kwargs",
+           "function_space", "mixed_space", "petsc_vec"]
+
+DOLFINX_VERSION: tuple[int, int] = tuple(int(x) for x in dolfinx.__version__.split(".")[:2])
+_OLD = DOLFINX_VERSION < (0, 7)
+
+from dolfinx.io import gmshio as _gmshio  # noqa: E402  (0.5.2 needs the explicit import)
+
+if _OLD:
+    import ufl
+else:
+    import basix.ufl
+
+
+def model_to_mesh(model, comm, rank: int, gdim: int):
+    """gmsh model (built on `rank`) → (mesh, cell_tags, facet_tags), distributed over `comm`."""
+    return tuple(_gmshio.model_to_mesh(model, comm, rank, gdim=gdim)[:3])
+
+
+def write_meshtags(xdmf: dolfinx.io.XDMFFile, tags, mesh) -> None:
+    if _OLD:
+        xdmf.write_meshtags(tags)
+    else:
+        xdmf.write_meshtags(tags, mesh.geometry)
+
+
+def vtk_mesh(mesh, dim: int | None = None, entities=None):
+    """(topology, cell types, geometry) arrays for pyvista.UnstructuredGrid."""
+    make = dolfinx.plot.create_vtk_mesh if _OLD else dolfinx.plot.vtk_mesh
+    if dim is None:
+        return make(mesh)
+    return make(mesh, dim, entities)
+
+
+def jit_kwargs(form_compiler: dict | None = None, jit: dict | None = None) -> dict:
+    """Keyword arguments of fem.form / NonlinearProblem for form-compiler and JIT options."""
+    names = ("form_compiler_params", "jit_params") if _OLD else ("form_compiler_options", "jit_options")
+    return {names[0]: form_compiler or {}, names[1]: jit or {}}
+
+
+def _element(mesh, family: str, degree: int, shape: tuple[int, ...] = ()):
+    if _OLD:
+        if shape:
+            return ufl.VectorElement(family, mesh.ufl_cell(), degree, dim=shape[0])
+        return ufl.FiniteElement(family, mesh.ufl_cell(), degree)
+    return basix.ufl.element(family, mesh.topology.cell_name(), degree, shape=shape or None)
+
+
+def function_space(mesh, family: str, degree: int, shape: tuple[int, ...] = ()):
+    """Scalar (shape ()) or vector (shape (n,)) Lagrange-type space."""
+    if _OLD:
+        return dolfinx.fem.FunctionSpace(mesh, _element(mesh, family, degree, shape))
+    return dolfinx.fem.functionspace(mesh, _element(mesh, family, degree, shape))
+
+
+def mixed_space(mesh, components: list[tuple]):
+    """Mixed space from [(family, degree, shape), ...]."""
+    elements = [_element(mesh, *c) for c in components]
+    if _OLD:
+        return dolfinx.fem.FunctionSpace(mesh, ufl.MixedElement(elements))
+    return dolfinx.fem.functionspace(mesh, basix.ufl.mixed_element(elements))
+
+
+def petsc_vec(u):
+    """The PETSc vector behind a dolfinx Function."""
+    return u.vector if _OLD else u.x.petsc_vec
+
+
+def gmsh_version() -> tuple[int, int]:
+    """gmsh's API version (major, minor); readable before gmsh.initialize()."""
+    import gmsh
+    return gmsh.GMSH_API_VERSION_MAJOR, gmsh.GMSH_API_VERSION_MINOR
+
+
+def gmsh_distance_sampling_option() -> str:
+    """Name of the Distance field's per-curve sampling option (renamed in gmsh 4.11)."""
+    return "NumPointsPerCurve" if gmsh_version() < (4, 11) else "Sampling"

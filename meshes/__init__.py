@@ -1,0 +1,76 @@
+"""gmsh builders of the conforming fluid/solid meshes, with named tags (:mod:`.tags`).
+
+:func:`from_scene` turns a validated scene into a builder's spec in the paper's length unit R
+(the droplet radius; the tube radius for the tube) and returns the distributed mesh.
+No physics here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from mpi4py import MPI
+
+from . import layer, tags, tube
+from .layer import Cap, LayerSpec
+from .tube import TubeSpec
+
+__all__ = ["MeshData", "from_scene", "spec_from_scene", "tags", "LayerSpec", "TubeSpec", "Cap"]
+
+#: width of the h_interface band on either side of an interface, in units of eps: the
+#: equilibrium profile goes from c = 0.05 to 0.95 over 1.47 eps, so +-1.5 eps holds it whole.
+BAND_IN_EPS = 1.5
+#: the size grows from h_interface to h_far over this many h_far (a gentle grading)
+TRANSITION_IN_H_FAR = 2.0
+
+
+@dataclass
+class MeshData:
+    mesh: object
+    cell_tags: object
+    facet_tags: object
+    spec: object
+
+    @property
+    def dim(self) -> int:
+        return self.mesh.topology.dim
+
+
+def spec_from_scene(scene, length_unit: float):
+    """The builder spec of a scene, lengths divided by `length_unit` (R)."""
+    geo, sizes = scene["geometry"], scene.mesh_sizes()
+    s = 1.0 / length_unit
+    h, H = sizes["h_interface"] * s, sizes["h_far"] * s
+    eps = scene["numerics"]["eps"] * s
+    band, transition = BAND_IN_EPS * eps, TRANSITION_IN_H_FAR * H
+    box = tuple(x * s for x in geo["box"])
+    if geo["kind"] == "tube":
+        x_from = scene["interface"]["x0"] * s - band if "interface" in scene else 0.0
+        return TubeSpec(length=box[0], radius=box[1], h_interface=h, h_far=H,
+                        x_from=x_from, transition=transition)
+
+    t = (geo["solid_thickness"] or 0.0) * s
+    caps, regions = (), ()
+    if "droplet" in scene:
+        d = scene["droplet"]
+        R, th = d["R"] * s, math.radians(d["theta0_deg"])
+        centre = (d["x0"] * s, t - R * math.cos(th)) + ((box[2] / 2,) if len(box) == 3 else ())
+        caps = (Cap(centre, R),)
+        if d["path"] is not None:
+            a, b = (x * s for x in d["path"])
+            top = t + R * (1 - math.cos(th)) + band
+            lo, hi = (a, t - band), (b, top)
+            if len(box) == 3:  # the cap's z extent
+                lo, hi = lo + (centre[2] - R - band,), hi + (centre[2] + R + band,)
+            regions = ((lo, hi),)
+    return LayerSpec(box=box, solid_thickness=t, h_interface=h, h_far=H, band=band,
+                     transition=transition, caps=caps, regions=regions,
+                     symmetric=geo["symmetric_mesh"])
+
+
+def from_scene(scene, length_unit: float, comm=MPI.COMM_WORLD) -> MeshData:
+    """Build the scene's mesh (on rank 0 of `comm`, distributed), lengths in `length_unit`."""
+    spec = spec_from_scene(scene, length_unit)
+    build = tube.build if isinstance(spec, TubeSpec) else layer.build
+    return MeshData(*build(spec, comm), spec)

@@ -1,0 +1,125 @@
+"""The box of fluid over a solid layer (2D rectangle, 3D prism), conforming at the interface.
+
+Geometry, in any length unit: the box [0, Lx] × [0, Ly] (× [0, Lz]); the solid is the layer
+0 ≤ y ≤ t (t = 0: no solid, the bottom is a rigid wetted wall). Size fields make the mesh
+h_interface fine within `band` of the solid surface, of the droplet's initial circle and over
+the droplet's path, and grow to h_far over `transition`. With `symmetric`, the right half is
+the mirror image of the left one (gmsh periodic copy), node for node.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import gmsh
+
+from . import _gmsh
+from . import tags as T
+
+
+@dataclass(frozen=True)
+class Cap:
+    """A droplet's initial circle (sphere in 3D): centre and radius."""
+    centre: tuple[float, ...]
+    radius: float
+
+
+@dataclass(frozen=True)
+class LayerSpec:
+    box: tuple[float, ...]
+    solid_thickness: float
+    h_interface: float
+    h_far: float
+    band: float
+    transition: float
+    caps: tuple[Cap, ...] = ()
+    #: boxes (lo, hi) refined to h_interface, e.g. the region a droplet travels through
+    regions: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = field(default=())
+    symmetric: bool = False
+
+    @property
+    def dim(self) -> int:
+        return len(self.box)
+
+
+def build(spec: LayerSpec, comm):
+    """Mesh the layer box on rank 0 and distribute it: (mesh, cell_tags, facet_tags)."""
+    if spec.symmetric and spec.dim != 2:
+        raise ValueError("a mirror-symmetric mesh is available in 2D only")
+    with _gmsh.session("layer", comm) as root:
+        if root:
+            _geometry(spec)
+            _sizes(spec)
+            _gmsh.mesh_options(spec.dim)
+            gmsh.model.mesh.generate(spec.dim)
+        return _gmsh.to_dolfinx(comm, spec.dim)
+
+
+def _geometry(spec: LayerSpec) -> None:
+    occ = gmsh.model.occ
+    dim, box, t = spec.dim, spec.box, spec.solid_thickness
+
+    def block(x0, x1, y0, y1):
+        if dim == 2:
+            return occ.addRectangle(x0, y0, 0, x1 - x0, y1 - y0)
+        return occ.addBox(x0, y0, 0, x1 - x0, y1 - y0, box[2])
+
+    cuts = [0.0, box[0] / 2, box[0]] if spec.symmetric else [0.0, box[0]]
+    levels = [0.0, t, box[1]] if t > 0 else [0.0, box[1]]
+    blocks = [block(a, b, lo, hi) for a, b in zip(cuts, cuts[1:])
+              for lo, hi in zip(levels, levels[1:])]
+    occ.fragment([(dim, b) for b in blocks], [])
+    occ.synchronize()
+
+    tol = 1e-5 * max(box)  # OCC pads bounding boxes by ~1e-7
+    cells = {T.FLUID: [], T.SOLID: []}
+    for e in gmsh.model.getEntities(dim):
+        y = gmsh.model.occ.getCenterOfMass(*e)[1]
+        cells[T.SOLID if y < t else T.FLUID].append(e[1])
+    _gmsh.add_groups(dim, cells)
+
+    facets = {k: [] for k in (T.SURFACE, T.FLUID_LEFT, T.FLUID_RIGHT, T.FLUID_TOP, T.SOLID_LEFT,
+                              T.SOLID_RIGHT, T.SOLID_BOTTOM, T.FLUID_FRONT, T.FLUID_BACK,
+                              T.SOLID_FRONT, T.SOLID_BACK)}
+    for e in gmsh.model.getEntities(dim - 1):
+        lo, hi = _gmsh.bbox(e)
+        in_solid = hi[1] < t + tol and t > 0
+        if _gmsh.on_plane(e, 1, t if t > 0 else 0.0, tol):
+            facets[T.SURFACE].append(e[1])
+        elif _gmsh.on_plane(e, 1, 0.0, tol):
+            facets[T.SOLID_BOTTOM].append(e[1])
+        elif _gmsh.on_plane(e, 1, box[1], tol):
+            facets[T.FLUID_TOP].append(e[1])
+        elif _gmsh.on_plane(e, 0, 0.0, tol):
+            facets[T.SOLID_LEFT if in_solid else T.FLUID_LEFT].append(e[1])
+        elif _gmsh.on_plane(e, 0, box[0], tol):
+            facets[T.SOLID_RIGHT if in_solid else T.FLUID_RIGHT].append(e[1])
+        elif dim == 3 and _gmsh.on_plane(e, 2, 0.0, tol):
+            facets[T.SOLID_FRONT if in_solid else T.FLUID_FRONT].append(e[1])
+        elif dim == 3 and _gmsh.on_plane(e, 2, box[2], tol):
+            facets[T.SOLID_BACK if in_solid else T.FLUID_BACK].append(e[1])
+        # else: an inner facet of the symmetric split (x = box[0]/2): untagged
+    _gmsh.add_groups(dim - 1, facets)
+
+    if spec.symmetric:
+        # the right half's mesh is the mirror copy x -> box[0] - x of the left half's
+        halves = gmsh.model.getEntities(dim)
+        left = sorted((e for e in halves if occ.getCenterOfMass(*e)[0] < box[0] / 2),
+                      key=lambda e: occ.getCenterOfMass(*e)[1])
+        right = sorted((e for e in halves if occ.getCenterOfMass(*e)[0] > box[0] / 2),
+                       key=lambda e: occ.getCenterOfMass(*e)[1])
+        mirror = [-1, 0, 0, box[0], 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]
+        gmsh.model.mesh.setPeriodic(dim, [e[1] for e in right], [e[1] for e in left], mirror)
+
+
+def _sizes(spec: LayerSpec) -> None:
+    h, H = spec.h_interface, spec.h_far
+    surface = [int(e) for e in gmsh.model.getEntitiesForPhysicalGroup(spec.dim - 1, T.SURFACE)]
+    fields = [_gmsh.distance_threshold(spec.dim - 1, surface, h, H, spec.band, spec.transition)]
+    for cap in spec.caps:
+        r2 = "+".join(f"({v}-({c!r}))^2" for v, c in zip("xyz", cap.centre))
+        fields.append(_gmsh.expression_threshold(f"Fabs(Sqrt({r2})-({cap.radius!r}))",
+                                                 h, H, spec.band, spec.transition))
+    for lo, hi in spec.regions:
+        fields.append(_gmsh.box_field(lo, hi, h, H, spec.transition))
+    _gmsh.background(fields)
