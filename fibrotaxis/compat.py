@@ -20,7 +20,7 @@ import dolfinx.fem.petsc  # noqa: E402,F401  (makes dolfinx.fem.petsc available 
 import dolfinx.io  # noqa: E402
 import dolfinx.plot  # noqa: E402
 
-__all__ = ["DOLFINX_VERSION", "model_to_mesh", "write_meshtags", "vtk_mesh", "jit_kwargs",
+__all__ = ["DOLFINX_VERSION", "model_to_mesh", "write_meshtags", "vtk_mesh", "jit_kwargs", "entity_coordinates",
            "function_space", "mixed_space", "petsc_vec"]
 
 DOLFINX_VERSION: tuple[int, int] = tuple(int(x) for x in dolfinx.__version__.split(".")[:2])
@@ -35,8 +35,14 @@ else:
 
 
 def model_to_mesh(model, comm, rank: int, gdim: int):
-    """gmsh model (built on `rank`) → (mesh, cell_tags, facet_tags), distributed over `comm`."""
-    return tuple(_gmshio.model_to_mesh(model, comm, rank, gdim=gdim)[:3])
+    """gmsh model (built on `rank`) → (mesh, cell_tags, facet_tags), distributed over `comm`.
+
+    Cells sharing a facet across ranks are ghosted (shared_facet), so that interior-facet
+    integrals over the fluid–solid interface see both sides on every rank."""
+    if _OLD:  # 0.5.2 ghosts shared facets by default and takes no partitioner here
+        return tuple(_gmshio.model_to_mesh(model, comm, rank, gdim=gdim)[:3])
+    partitioner = dolfinx.mesh.create_cell_partitioner(dolfinx.mesh.GhostMode.shared_facet)
+    return tuple(_gmshio.model_to_mesh(model, comm, rank, gdim=gdim, partitioner=partitioner)[:3])
 
 
 def write_meshtags(xdmf: dolfinx.io.XDMFFile, tags, mesh) -> None:
@@ -97,3 +103,12 @@ def gmsh_version() -> tuple[int, int]:
 def gmsh_distance_sampling_option() -> str:
     """Name of the Distance field's per-curve sampling option (renamed in gmsh 4.11)."""
     return "NumPointsPerCurve" if gmsh_version() < (4, 11) else "Sampling"
+
+
+def entity_coordinates(mesh, dim: int, entities):
+    """Coordinates of the vertices of mesh entities, shape (n_entities, n_vertices, 3)."""
+    if _OLD:
+        geo = dolfinx.cpp.mesh.entities_to_geometry(mesh._mesh, dim, entities, False)
+    else:
+        geo = dolfinx.mesh.entities_to_geometry(mesh, dim, entities, False)
+    return mesh.geometry.x[geo]

@@ -68,7 +68,8 @@ def _geometry(spec: LayerSpec) -> None:
     levels = [0.0, t, box[1]] if t > 0 else [0.0, box[1]]
     blocks = [block(a, b, lo, hi) for a, b in zip(cuts, cuts[1:])
               for lo, hi in zip(levels, levels[1:])]
-    occ.fragment([(dim, b) for b in blocks], [])
+    if len(blocks) > 1:
+        occ.fragment([(dim, b) for b in blocks], [])
     occ.synchronize()
 
     tol = 1e-5 * max(box)  # OCC pads bounding boxes by ~1e-7
@@ -112,8 +113,15 @@ def _geometry(spec: LayerSpec) -> None:
         gmsh.model.mesh.setPeriodic(dim, [e[1] for e in right], [e[1] for e in left], mirror)
 
 
+#: gmsh's 3D Delaunay leaves tetrahedra whose mean edge is ~1.3x the requested size (measured,
+#: gmsh 4.8 and 4.13); in 3D we ask for h/1.3 so that the volume edges, not only the surface
+#: ones, meet h_interface.
+TET_EDGE_FACTOR = 1.3
+
+
 def _sizes(spec: LayerSpec) -> None:
-    h, H = spec.h_interface, spec.h_far
+    scale = 1.0 if spec.dim == 2 else 1.0 / TET_EDGE_FACTOR
+    h, H = spec.h_interface * scale, spec.h_far * scale
     surface = [int(e) for e in gmsh.model.getEntitiesForPhysicalGroup(spec.dim - 1, T.SURFACE)]
     fields = [_gmsh.distance_threshold(spec.dim - 1, surface, h, H, spec.band, spec.transition)]
     for cap in spec.caps:

@@ -1,0 +1,74 @@
+"""Helpers shared by the serial and the 2-rank mesh tests."""
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+
+from fibrotaxis import meshes, scene
+from fibrotaxis.meshes import tags as T
+from fibrotaxis.parameters import dimensionless
+
+#: cheap variants of the built-in scenes, for CI (eps widened so the mesh stays small)
+CHEAP = {
+    "fig3": {},
+    "tube": {},
+    "rigid": {},
+    "symmetric": {},
+    "fig2_3d": {"numerics.eps": 80e-6, "numerics.h_far": 200e-6},
+}
+
+
+def load(kind: str):
+    if kind == "tube":
+        return scene.load("capillary_tube")
+    if kind == "rigid":  # a droplet on a rigid wall: no solid block, no solid cells
+        data = scene._read("fig3")[0]
+        data["scene"]["physics"] = ["navier_stokes", "cahn_hilliard", "wetting"]
+        for section in ("solid", "fibers"):
+            data.pop(section)
+        data["geometry"].pop("solid_thickness")
+        return scene.Scene(scene.validate(data), "rigid")
+    if kind == "symmetric":
+        return scene.load("fig6a")
+    return scene.load(kind, CHEAP[kind])
+
+
+def build(kind: str, comm=MPI.COMM_WORLD):
+    s = load(kind)
+    return s, meshes.from_scene(s, dimensionless(s).length, comm)
+
+
+def measure(md, what: str, tag: int) -> float:
+    """Global area/length (volume/area) of a cell tag or a facet tag (exterior or interior)."""
+    mesh = md.mesh
+    one = fem.Constant(mesh, np.float64(1.0))
+    if what == "cell":
+        form = one * ufl.Measure("dx", domain=mesh, subdomain_data=md.cell_tags)(tag)
+    else:
+        ds = ufl.Measure("ds", domain=mesh, subdomain_data=md.facet_tags)
+        dS = ufl.Measure("dS", domain=mesh, subdomain_data=md.facet_tags)
+        form = one * ds(tag) + ufl.avg(one) * dS(tag)
+    return mesh.comm.allreduce(fem.assemble_scalar(fem.form(form)), op=MPI.SUM)
+
+
+def expected_measures(md) -> dict:
+    """Exact areas (2D) / volumes (3D) of every tag, from the spec alone."""
+    spec = md.spec
+    if isinstance(spec, meshes.TubeSpec):
+        L, R = spec.length, spec.radius
+        return {("cell", T.FLUID): L * R, ("facet", T.SURFACE): L, ("facet", T.AXIS): L,
+                ("facet", T.INLET): R, ("facet", T.OUTLET): R}
+    box, t = spec.box, spec.solid_thickness
+    Lx, Ly = box[0], box[1]
+    Lz = box[2] if len(box) == 3 else 1.0
+    out = {("cell", T.FLUID): Lx * (Ly - t) * Lz, ("facet", T.SURFACE): Lx * Lz,
+           ("facet", T.FLUID_LEFT): (Ly - t) * Lz, ("facet", T.FLUID_RIGHT): (Ly - t) * Lz,
+           ("facet", T.FLUID_TOP): Lx * Lz}
+    if t > 0:
+        out.update({("cell", T.SOLID): Lx * t * Lz, ("facet", T.SOLID_LEFT): t * Lz,
+                    ("facet", T.SOLID_RIGHT): t * Lz, ("facet", T.SOLID_BOTTOM): Lx * Lz})
+    if len(box) == 3:
+        out.update({("facet", T.FLUID_FRONT): Lx * (Ly - t), ("facet", T.FLUID_BACK): Lx * (Ly - t),
+                    ("facet", T.SOLID_FRONT): Lx * t, ("facet", T.SOLID_BACK): Lx * t})
+    return out

@@ -1,0 +1,1 @@
+import fibrotaxis.compat  # noqa: F401  (VTK before dolfinx, see compat)

@@ -1,0 +1,54 @@
+"""The command line: `fibrotaxis params` and `fibrotaxis mesh` and what they write."""
+
+import json
+import os
+import subprocess
+import sys
+import tomllib
+
+import pytest
+
+from fibrotaxis import scene
+
+
+def run(*args):
+    env = dict(os.environ, VTK_DEFAULT_OPENGL_WINDOW="vtkEGLRenderWindow")
+    return subprocess.run([sys.executable, "-m", "fibrotaxis.cli", *args], capture_output=True,
+                          text=True, env=env, timeout=300)
+
+
+def test_params_json_has_the_eight_numbers():
+    out = run("params", "fig3", "--json")
+    assert out.returncode == 0, out.stderr
+    d = json.loads(out.stdout)
+    for key in ("Oh", "eta_hat", "Cn", "Pe", "zeta", "Upsilon", "nu", "k2"):
+        assert key in d
+    assert d["Oh"] == pytest.approx(14.67, abs=0.015) and d["Upsilon"] == pytest.approx(4.71e4, rel=1e-3)
+
+
+def test_params_set_changes_the_numbers():
+    d = json.loads(run("params", "fig3", "--json", "--set", "solid.E=10e3").stdout)
+    assert d["zeta"] == pytest.approx(0.02875)
+
+
+def test_mesh_command_writes_mesh_picture_and_provenance(tmp_path):
+    out = run("mesh", "capillary_tube", "--out", str(tmp_path), "--resolution", "coarse")
+    assert out.returncode == 0, out.stderr
+    for name in ("mesh.xdmf", "mesh.h5", "mesh.png", "scene.toml", "run.json"):
+        assert (tmp_path / name).stat().st_size > 0, name
+    assert (tmp_path / "mesh.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    record = json.loads((tmp_path / "run.json").read_text())
+    for key in ("dolfinx", "petsc4py", "gmsh", "git_revision", "fibrotaxis"):
+        assert record["versions"][key]
+    assert record["dimensionless"]["Oh"] == pytest.approx(7.9886, rel=1e-4)
+    # the scene as run loads back, unchanged
+    again = scene.load(tmp_path / "scene.toml")
+    assert again.data == scene.load("capillary_tube").data
+    assert tomllib.loads((tmp_path / "scene.toml").read_text())["inflow"]["Ca"] == 6e-3
+
+
+def test_bad_scene_stops_before_any_output(tmp_path):
+    out = run("mesh", "fig3", "--out", str(tmp_path / "never"), "--set", "numerics.eps=-1")
+    assert out.returncode == 2 and not (tmp_path / "never").exists()
+    assert out.stderr.strip() == ("fibrotaxis: error: 'numerics.eps' = -1 is outside the allowed "
+                                  "range: must be > 0")

@@ -1,0 +1,147 @@
+"""gmsh meshes: exact tagged measures, the requested size at the interfaces, mirror symmetry,
+stable cell counts, tags written to XDMF."""
+
+import numpy as np
+import pytest
+from dolfinx.io import XDMFFile
+from mpi4py import MPI
+from scipy.spatial import cKDTree
+
+from fibrotaxis import compat, io
+from fibrotaxis.meshes import tags as T
+from meshtools import build, expected_measures, measure
+
+KINDS = ["fig3", "tube", "rigid", "symmetric", "fig2_3d"]
+
+#: global cell counts of the CI meshes, per gmsh (major, minor): a change of the builders or of
+#: the size fields shows here. Other gmsh releases are held to 5 % of the nearest known one.
+CELLS = {
+    (4, 8): {"fig3": 7048, "tube": 2710, "rigid": 6085, "symmetric": 4832, "fig2_3d": 32574},
+    (4, 13): {},
+}
+
+
+@pytest.fixture(scope="module", params=KINDS)
+def built(request):
+    return request.param, *build(request.param, MPI.COMM_SELF)
+
+
+def test_tagged_measures_are_exact(built):
+    kind, scene, md = built
+    expected = expected_measures(md)
+    for (what, tag), value in expected.items():
+        assert measure(md, what, tag) == pytest.approx(value, rel=1e-12, abs=1e-12), (kind, what, tag)
+    present = {("facet", int(t)) for t in np.unique(md.facet_tags.values)}
+    present |= {("cell", int(t)) for t in np.unique(md.cell_tags.values)}
+    assert present == set(expected), kind  # no tag missing, none extra
+
+
+def test_no_solid_cells_without_a_solid(built):
+    kind, scene, md = built
+    has_solid = T.SOLID in md.cell_tags.values
+    assert has_solid == scene.uses("solid")
+
+
+def _edges(points):
+    n = points.shape[1]
+    return np.array([np.linalg.norm(points[:, i] - points[:, j], axis=1)
+                     for i in range(n) for j in range(i + 1, n)])
+
+
+def test_size_field_gives_h_at_the_solid_surface(built):
+    kind, scene, md = built
+    if kind == "tube":
+        pytest.skip("the tube wall is checked in test_tube_is_fine_where_the_interface_travels")
+    m, h = md.mesh, md.spec.h_interface
+    facets = md.facet_tags.indices[md.facet_tags.values == T.SURFACE]
+    lengths = _edges(compat.entity_coordinates(m, m.topology.dim - 1, facets)).mean(axis=0) / h
+    if m.topology.dim == 2:  # gmsh spaces curve nodes at the field's size
+        assert np.abs(lengths - 1).max() < 0.02
+    else:
+        assert 0.7 < lengths.mean() < 1.05 and lengths.max() < 1.3  # finer: see TET_EDGE_FACTOR
+
+
+def test_size_field_gives_h_along_the_droplet(built):
+    """Cells within half a band of the initial cap, above the surface band, have edges ~ h."""
+    kind, scene, md = built
+    if not md.spec.__class__.__name__ == "LayerSpec" or not md.spec.caps:
+        pytest.skip("no droplet")
+    m, spec = md.mesh, md.spec
+    tdim = m.topology.dim
+    pts = compat.entity_coordinates(m, tdim, np.arange(m.topology.index_map(tdim).size_local,
+                                                       dtype=np.int32))
+    centroid = pts.mean(axis=1)
+    cap = spec.caps[0]
+    r = np.linalg.norm(centroid[:, :tdim] - np.array(cap.centre), axis=1)
+    near = (np.abs(r - cap.radius) < spec.band / 2) & (centroid[:, 1] > spec.solid_thickness + spec.band)
+    assert near.sum() > 50
+    edges = _edges(pts[near]) / spec.h_interface
+    assert 0.85 < edges.mean() < 1.2, edges.mean()
+    assert np.percentile(edges.max(axis=0), 95) < (1.3 if tdim == 2 else 2.0)
+
+
+def test_tube_is_fine_where_the_interface_travels():
+    kind, scene, md = "tube", *build("tube", MPI.COMM_SELF)
+    m, spec = md.mesh, md.spec
+    facets = md.facet_tags.indices[md.facet_tags.values == T.SURFACE]
+    pts = compat.entity_coordinates(m, 1, facets)
+    ahead = pts[:, :, 0].min(axis=1) > spec.x_from + spec.transition
+    lengths = _edges(pts[ahead])[0] / spec.h_interface
+    assert np.abs(lengths - 1).max() < 0.02
+
+
+def _mirrored(points, width):
+    out = points.copy()
+    out[..., 0] = width - out[..., 0]
+    return out
+
+
+def _same_point_sets(a, b, tol=1e-10) -> bool:
+    distance, _ = cKDTree(a).query(b)
+    return len(a) == len(b) and distance.max() < tol
+
+
+def test_symmetric_mesh_is_its_own_mirror_image():
+    scene, md = build("symmetric", MPI.COMM_SELF)
+    m, width = md.mesh, md.spec.box[0]
+    x = m.geometry.x[:, :2]
+    assert _same_point_sets(x, _mirrored(x, width))
+    # cells too: each cell's centroid and sorted vertex set has a mirror image
+    cells = compat.entity_coordinates(m, 2, np.arange(m.topology.index_map(2).size_local,
+                                                      dtype=np.int32))[:, :, :2]
+    signature = lambda c: np.hstack([c.mean(axis=1), np.sort(c[:, :, 0], axis=1)])  # noqa: E731
+    assert _same_point_sets(signature(cells), signature(_mirrored(cells, width)))
+
+
+def test_mesh_not_symmetric_unless_asked():
+    """The check above can fail: the same scene without the mirror copy is not symmetric."""
+    from fibrotaxis import meshes, scene as sc
+    from fibrotaxis.parameters import dimensionless
+    s = sc.load("fig6a", {"geometry.symmetric_mesh": False})
+    md = meshes.from_scene(s, dimensionless(s).length, MPI.COMM_SELF)
+    x = md.mesh.geometry.x[:, :2]
+    assert not _same_point_sets(x, _mirrored(x, md.spec.box[0]))
+
+
+def test_cell_counts_are_stable(built):
+    kind, scene, md = built
+    n = md.mesh.topology.index_map(md.dim).size_global
+    version = compat.gmsh_version()
+    known = {v: c for v, c in CELLS.items() if kind in c}
+    if version in known:
+        assert n == known[version][kind]
+    else:
+        nearest = min(known, key=lambda v: abs(v[1] - version[1]))
+        assert n == pytest.approx(known[nearest][kind], rel=0.05)
+
+
+def test_tags_roundtrip_through_xdmf(tmp_path):
+    scene, md = build("fig3", MPI.COMM_SELF)
+    path = io.write_mesh(md, tmp_path / "mesh.xdmf")
+    with XDMFFile(MPI.COMM_SELF, str(path), "r") as xdmf:
+        mesh = xdmf.read_mesh(name="mesh")
+        mesh.topology.create_connectivity(1, 2)
+        cells = xdmf.read_meshtags(mesh, name="cell_tags")
+        facets = xdmf.read_meshtags(mesh, name="facet_tags")
+    assert np.bincount(cells.values).tolist() == np.bincount(md.cell_tags.values).tolist()
+    assert np.bincount(facets.values).tolist() == np.bincount(md.facet_tags.values).tolist()
