@@ -1,0 +1,139 @@
+"""Generalized-α for first-order systems (Jansen, Whiting & Hulbert, CMAME 190, 2000).
+
+A semi-discrete system R(y, ẏ) = 0 is advanced from t_n to t_{n+1} by solving
+
+    R(y_{n+α_f}, ẏ_{n+α_m}) = 0,
+    y_{n+α_f} = y_n + α_f (y_{n+1} − y_n),    ẏ_{n+α_m} = ẏ_n + α_m (ẏ_{n+1} − ẏ_n),
+    y_{n+1} = y_n + Δt ẏ_n + γ Δt (ẏ_{n+1} − ẏ_n)
+
+for y_{n+1}, with ẏ_{n+1} eliminated through the last line. From the spectral radius at
+infinity ρ∞ ∈ [0, 1]:
+
+    α_m = (3 − ρ∞) / (2 (1 + ρ∞)),   α_f = 1 / (1 + ρ∞),   γ = 1/2 + α_m − α_f,
+
+second order for every ρ∞; ρ∞ = 1 is the (energy-conserving) midpoint rule, and
+α_m = α_f = γ = 1 is backward Euler. Algebraic fields (pressure, chemical potential, Lagrange
+multipliers) have no time derivative and enter at t_{n+1}. A second-order equation enters in
+first-order form (the solid: ∂t u = v). This module transforms a residual and knows nothing of
+the physics it is given.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from petsc4py import PETSc
+
+__all__ = ["GeneralizedAlpha", "jwh_parameters", "is_mixed"]
+
+
+def jwh_parameters(rho_inf: float) -> tuple[float, float, float]:
+    """(α_m, α_f, γ) of the first-order generalized-α method for spectral radius ρ∞."""
+    if not 0.0 <= rho_inf <= 1.0:
+        raise ValueError(f"rho_inf = {rho_inf} must be in [0, 1]")
+    alpha_m = (3.0 - rho_inf) / (2.0 * (1.0 + rho_inf))
+    alpha_f = 1.0 / (1.0 + rho_inf)
+    return alpha_m, alpha_f, 0.5 + alpha_m - alpha_f
+
+
+class GeneralizedAlpha:
+    """State (y_n, ẏ_n), the stage values as UFL expressions of the unknown y_{n+1}, and the
+    post-solve update.
+
+    Parameters
+    ----------
+    y
+        the unknown y_{n+1} (a dolfinx Function, mixed or not); holds y_n between steps
+    dt, rho_inf
+        time step and spectral radius at infinity (both `fem.Constant`s inside: changing them
+        never recompiles a form)
+    algebraic
+        for a mixed space, one flag per sub-space: True for fields taken at t_{n+1}
+    """
+
+    def __init__(self, y: fem.Function, dt: float, rho_inf: float = 0.5,
+                 algebraic: Sequence[bool] | None = None, t0: float = 0.0):
+        V = y.function_space
+        mesh = V.mesh
+        self.y = y
+        self.y_n = fem.Function(V, name="y_n")
+        self.ydot_n = fem.Function(V, name="ydot_n")
+        self.y_n.x.array[:] = y.x.array
+        scalar = PETSc.ScalarType
+        self.dt = fem.Constant(mesh, scalar(dt))
+        self.alpha_m = fem.Constant(mesh, scalar(1.0))
+        self.alpha_f = fem.Constant(mesh, scalar(1.0))
+        self.gamma = fem.Constant(mesh, scalar(1.0))
+        self.set_rho_inf(rho_inf)
+        n_sub = V.num_sub_spaces if is_mixed(V) else 0
+        self.algebraic = tuple(algebraic) if algebraic is not None else (False,) * max(n_sub, 1)
+        if n_sub and len(self.algebraic) != n_sub:
+            raise ValueError(f"algebraic has {len(self.algebraic)} flags for {n_sub} sub-spaces")
+        self.t = t0
+
+    # --- parameters ----------------------------------------------------------------------------
+    def set_rho_inf(self, rho_inf: float) -> None:
+        self.rho_inf = rho_inf
+        am, af, g = jwh_parameters(rho_inf)
+        self.alpha_m.value, self.alpha_f.value, self.gamma.value = am, af, g
+
+    def set_backward_euler(self) -> None:
+        self.rho_inf = None
+        self.alpha_m.value = self.alpha_f.value = self.gamma.value = 1.0
+
+    def set_dt(self, dt: float) -> None:
+        self.dt.value = dt
+
+    # --- stage values --------------------------------------------------------------------------
+    def ydot(self):
+        """ẏ_{n+1} as a UFL expression of the unknown y_{n+1}."""
+        return (self.y - self.y_n - self.dt * self.ydot_n) / (self.gamma * self.dt) + self.ydot_n
+
+    def stage(self):
+        """(y_{n+α_f}, ẏ_{n+α_m}), split into sub-space components for a mixed space."""
+        if not is_mixed(self.y.function_space):
+            y_af = self.y if self.algebraic[0] else self.y_n + self.alpha_f * (self.y - self.y_n)
+            return y_af, self.ydot_n + self.alpha_m * (self.ydot() - self.ydot_n)
+        ys, yds = [], []
+        for yi, yni, ydni, alg in zip(ufl.split(self.y), ufl.split(self.y_n),
+                                      ufl.split(self.ydot_n), self.algebraic):
+            ydot_i = (yi - yni - self.dt * ydni) / (self.gamma * self.dt) + ydni
+            ys.append(yi if alg else yni + self.alpha_f * (yi - yni))
+            yds.append(ydni + self.alpha_m * (ydot_i - ydni))
+        return tuple(ys), tuple(yds)
+
+    def residual(self, R: Callable):
+        """The discrete residual: `R(y, ydot)` evaluated at the stage values."""
+        return R(*self.stage())
+
+    # --- stepping ------------------------------------------------------------------------------
+    def advance(self) -> None:
+        """Accept y_{n+1}: ẏ_{n+1} from the update formula, then shift n+1 → n (vector ops)."""
+        dt, g = float(self.dt.value), float(self.gamma.value)
+        y, yn, ydn = self.y.x.array, self.y_n.x.array, self.ydot_n.x.array
+        ydn[:] = (y - yn - dt * ydn) / (g * dt) + ydn
+        yn[:] = y
+        self.t += dt
+
+    def restore(self) -> None:
+        """Back to the state at t_n (after a failed solve): y_{n+1} ← y_n."""
+        self.y.x.array[:] = self.y_n.x.array
+
+    def step(self, solver):
+        """One step: constant predictor, Newton; accept, or restore t_n on failure."""
+        self.restore()
+        result = solver.solve()
+        if result.converged and np.all(np.isfinite(self.y.x.array)):
+            self.advance()
+        else:
+            result.converged = False
+            self.restore()
+        return result
+
+
+def is_mixed(V) -> bool:
+    """A mixed space (sub-spaces of different kinds, block size 1), not a vector space."""
+    return V.num_sub_spaces > 0 and V.dofmap.index_map_bs == 1

@@ -1,0 +1,154 @@
+"""Nonlinear solver: PETSc SNES driven by a dolfinx ``NonlinearProblem``. Knows nothing of physics.
+
+Newton with the backtracking line search (``newtonls`` + ``bt``: with a non-equilibrium start a
+full Newton step can invert cells; ``bt`` also backs off from NaN/Inf), MUMPS LU by default.
+Every PETSc option can be changed by prefix, e.g. ``-fibrotaxis_ksp_type gmres``, from the
+command line or ``PETSc.Options()``; options already set there take precedence over ours.
+
+Convergence, per field as in the paper's Appendix: converged when, for every field, the residual
+norm is below ``rtol`` times its value at the first iterate or below ``atol``, or when the norm of
+the Newton step is below ``stol``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from mpi4py import MPI
+from petsc4py import PETSc
+
+import dolfinx.fem.petsc
+
+from . import compat
+from .genalpha import is_mixed
+
+__all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "field_dofs"]
+
+_REASONS = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if isinstance(v, int)}
+
+
+@dataclass
+class NewtonOptions:
+    rtol: float = 1e-3       # per-field residual, relative to the first iterate's
+    atol: float = 5e-6       # per-field residual, absolute
+    stol: float = 1e-3       # Newton step norm
+    max_it: int = 25
+    prefix: str = "fibrotaxis_"
+    #: defaults for the PETSc options database (under `prefix`); user settings win
+    petsc: dict = field(default_factory=lambda: {
+        "snes_type": "newtonls", "snes_linesearch_type": "bt", "ksp_type": "preonly",
+        "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"})
+
+
+@dataclass
+class NewtonResult:
+    converged: bool
+    iterations: int
+    reason: str
+    residuals: dict[str, float]        # final per-field residual norms
+    initial_residuals: dict[str, float]
+
+
+def field_dofs(V) -> dict[str, np.ndarray]:
+    """Owned local dof indices of each sub-space ("0", "1", ...) of a mixed space, or of the
+    whole space ("y") when it is not mixed."""
+    n_owned = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
+    if not is_mixed(V):
+        return {"y": np.arange(n_owned, dtype=np.int32)}
+    out = {}
+    for i in range(V.num_sub_spaces):
+        dofs = np.asarray(V.sub(i).collapse()[1], dtype=np.int32)
+        out[str(i)] = dofs[dofs < n_owned]
+    return out
+
+
+class NewtonSolver:
+    """Solve F(u; v) = 0 for the dolfinx Function u.
+
+    Parameters
+    ----------
+    F, u, bcs, J
+        residual form, unknown, Dirichlet conditions, Jacobian (default: Gateaux derivative)
+    fields
+        name -> owned local dofs for the per-field convergence test (default: :func:`field_dofs`;
+        names may be replaced, e.g. {"v": ..., "p": ...})
+    form_compiler, jit
+        FFCx and JIT options (e.g. {"quadrature_degree": 4})
+    """
+
+    def __init__(self, F, u, bcs=(), J=None, fields=None, options: NewtonOptions | None = None,
+                 form_compiler=None, jit=None):
+        self.u = u
+        self.options = options or NewtonOptions()
+        self.problem = dolfinx.fem.petsc.NonlinearProblem(
+            F, u, list(bcs), J, **compat.jit_kwargs(form_compiler, jit))
+        self.fields = fields if fields is not None else field_dofs(u.function_space)
+        self.comm = u.function_space.mesh.comm
+        self._x = compat.petsc_vec(u)
+        self._b = dolfinx.fem.petsc.create_vector(self.problem.L)
+        self._A = dolfinx.fem.petsc.create_matrix(self.problem.a)
+
+        opts = PETSc.Options()
+        for key, value in self.options.petsc.items():
+            if not opts.hasName(self.options.prefix + key):
+                opts[self.options.prefix + key] = value
+        snes = PETSc.SNES().create(self.comm)
+        snes.setOptionsPrefix(self.options.prefix)
+        snes.setFunction(self._residual, self._b)
+        snes.setJacobian(self._jacobian, self._A)
+        snes.setConvergenceTest(self._converged)
+        snes.setTolerances(max_it=self.options.max_it)
+        snes.setFromOptions()
+        self.snes = snes
+        self._r0: dict[str, float] = {}
+        self._r: dict[str, float] = {}
+
+    # --- SNES callbacks ----------------------------------------------------------------------
+    def _sync(self, x):
+        x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        if x.handle != self._x.handle:
+            x.copy(self._x)
+            self._x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+
+    def _residual(self, snes, x, b):
+        self._sync(x)
+        self.problem.F(x, b)
+
+    def _jacobian(self, snes, x, A, P):
+        self._sync(x)
+        self.problem.J(x, A)
+
+    def field_norms(self, vec) -> dict[str, float]:
+        local = vec.array_r
+        sq = {name: float(np.dot(local[d], local[d])) for name, d in self.fields.items()}
+        return {name: float(np.sqrt(self.comm.allreduce(s, op=MPI.SUM))) for name, s in sq.items()}
+
+    def _converged(self, snes, it, norms):
+        _, step_norm, fnorm = norms
+        R = PETSc.SNES.ConvergedReason
+        if not np.isfinite(fnorm):
+            return R.DIVERGED_FNORM_NAN
+        self._r = self.field_norms(snes.getFunction()[0])
+        if it == 0:
+            self._r0 = dict(self._r)
+        o = self.options
+        if all(r < o.atol or r < o.rtol * self._r0[k] for k, r in self._r.items()):
+            return R.CONVERGED_FNORM_ABS if it == 0 else R.CONVERGED_FNORM_RELATIVE
+        if it > 0 and step_norm < o.stol:
+            return R.CONVERGED_SNORM_RELATIVE
+        if it >= o.max_it:
+            return R.DIVERGED_MAX_IT
+        return R.ITERATING
+
+    # --- solve ---------------------------------------------------------------------------------
+    def solve(self) -> NewtonResult:
+        """Newton from the current value of u; u holds the result (also when not converged)."""
+        self._r0, self._r = {}, {}
+        self.snes.solve(None, self._x)
+        self._x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        reason = self.snes.getConvergedReason()
+        converged = reason > 0 and all(np.isfinite(list(self._r.values())))
+        return NewtonResult(converged=converged, iterations=self.snes.getIterationNumber(),
+                            reason=_REASONS.get(reason, str(reason)), residuals=dict(self._r),
+                            initial_residuals=dict(self._r0))
