@@ -112,3 +112,15 @@ def entity_coordinates(mesh, dim: int, entities):
     else:
         geo = dolfinx.mesh.entities_to_geometry(mesh, dim, entities, False)
     return mesh.geometry.x[geo]
+
+
+def element_degree(V) -> int:
+    """Polynomial degree of a (Lagrange-type) function space."""
+    e = V.ufl_element()
+    return e.degree() if _OLD else e.embedded_superdegree
+
+
+def interpolate_expression(f, expr) -> None:
+    """f ← interpolant of the UFL expression `expr` at f's interpolation points."""
+    points = f.function_space.element.interpolation_points
+    f.interpolate(dolfinx.fem.Expression(expr, points() if _OLD else points))

@@ -86,6 +86,7 @@ class NewtonSolver:
         self.fields = fields if fields is not None else field_dofs(u.function_space)
         self.comm = u.function_space.mesh.comm
         self._x = compat.petsc_vec(u)
+        self._solution = self._x.copy()  # SNES's iterate, distinct from u's own vector
         self._b = dolfinx.fem.petsc.create_vector(self.problem.L)
         self._A = dolfinx.fem.petsc.create_matrix(self.problem.a)
 
@@ -106,10 +107,9 @@ class NewtonSolver:
 
     # --- SNES callbacks ----------------------------------------------------------------------
     def _sync(self, x):
-        x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
-        if x.handle != self._x.handle:
-            x.copy(self._x)
-            self._x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        """u ← x (SNES evaluates trial points of the line search in its own vectors)."""
+        x.copy(self._x)
+        self._x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
 
     def _residual(self, snes, x, b):
         self._sync(x)
@@ -145,8 +145,9 @@ class NewtonSolver:
     def solve(self) -> NewtonResult:
         """Newton from the current value of u; u holds the result (also when not converged)."""
         self._r0, self._r = {}, {}
-        self.snes.solve(None, self._x)
-        self._x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        self._x.copy(self._solution)
+        self.snes.solve(None, self._solution)
+        self._sync(self._solution)
         reason = self.snes.getConvergedReason()
         converged = reason > 0 and all(np.isfinite(list(self._r.values())))
         return NewtonResult(converged=converged, iterations=self.snes.getIterationNumber(),

@@ -1,0 +1,479 @@
+"""Verification problems with exact answers, shared by the tests (which assert) and
+``scripts/verify_time_and_solid.py`` (which prints the tables).
+
+Time integration: a damped oscillator and a stiff scalar mode, assembled with dolfinx on a one-cell
+mesh (DG0 unknowns). Solid: the closed-form stress, homogeneous uniaxial stretch against the
+semi-analytical 1D answer, a manufactured solution, an oscillating layer, and the stiff cases.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import ufl
+from dolfinx import fem, mesh as dmesh
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from . import compat
+from .diagnostics import SolidBreakdown, solid_health
+from .genalpha import GeneralizedAlpha
+from .solver import NewtonOptions, NewtonSolver
+from fibrotaxis.forms.kinematics import deformation_gradient
+from fibrotaxis.forms.solid import (FiberFamily, FiberReinforced, NeoHookean, first_piola,
+                                    solid_momentum)
+
+TIGHT = dict(rtol=1e-12, atol=1e-12, stol=0.0)
+
+
+# === time integration on ODEs =====================================================================
+
+def _ode(n_fields: int, dt: float, rho_inf, algebraic=None):
+    m = dmesh.create_unit_interval(MPI.COMM_SELF, 1)
+    W = compat.mixed_space(m, [("DG", 0, ())] * n_fields) if n_fields > 1 \
+        else compat.function_space(m, "DG", 0)
+    y = fem.Function(W)
+    ga = GeneralizedAlpha(y, dt, 0.0 if rho_inf is None else rho_inf, algebraic)
+    if rho_inf is None:
+        ga.set_backward_euler()
+    return W, ga
+
+
+def _component(fun, W, i: int) -> float:
+    return float(fun.x.array[W.sub(i).collapse()[1]][0])
+
+
+class Oscillator:
+    """x' = v, v' = −ω² x − 2ζω v [, e = (v² + ω² x²)/2 as an algebraic field]; x(0) = 1, v(0) = 0.
+
+    rho_inf=None: backward Euler."""
+
+    def __init__(self, dt, rho_inf, omega=2.0, damping=0.1, algebraic_energy=False, max_it=5):
+        n = 3 if algebraic_energy else 2
+        self.omega, self.damping, self.n = omega, damping, n
+        self.W, self.ga = _ode(n, dt, rho_inf, (False, False, True)[:n])
+        q = ufl.TestFunctions(self.W)
+        w2, c = omega**2, 2 * damping * omega
+
+        def R(Y, Yd):
+            r = (Yd[0] - Y[1]) * q[0] * ufl.dx + (Yd[1] + w2 * Y[0] + c * Y[1]) * q[1] * ufl.dx
+            if algebraic_energy:
+                r += (Y[2] - (Y[1] ** 2 + w2 * Y[0] ** 2) / 2) * q[2] * ufl.dx
+            return r
+
+        self.solver = NewtonSolver(self.ga.residual(R), self.ga.y,
+                                   options=NewtonOptions(**TIGHT, max_it=max_it, prefix="osc_"))
+        # consistent initial state and rates
+        state = [1.0, 0.0, w2 / 2][:n]
+        rates = [0.0, -w2, 0.0][:n]
+        for i in range(n):
+            dofs = self.W.sub(i).collapse()[1]
+            self.ga.y_n.x.array[dofs], self.ga.ydot_n.x.array[dofs] = state[i], rates[i]
+        self.ga.restore()
+
+    def value(self, i: int) -> float:
+        return _component(self.ga.y_n, self.W, i)
+
+    def energy(self) -> float:
+        x, v = self.value(0), self.value(1)
+        return (v**2 + self.omega**2 * x**2) / 2
+
+    def exact_x(self, t: float) -> float:
+        w, z = self.omega, self.damping
+        wd = w * math.sqrt(1 - z**2)
+        return math.exp(-z * w * t) * (math.cos(wd * t) + z * w / wd * math.sin(wd * t))
+
+    def run(self, T: float) -> "Oscillator":
+        for _ in range(round(T / float(self.ga.dt.value))):
+            if not self.ga.step(self.solver).converged:
+                raise RuntimeError("oscillator step did not converge")
+        return self
+
+
+def oscillator_error(dt, rho_inf, T=2.0, **kw) -> float:
+    osc = Oscillator(dt, rho_inf, **kw).run(T)
+    return abs(osc.value(0) - osc.exact_x(T))
+
+
+def observed_orders(errors, dts):
+    return [math.log(e0 / e1) / math.log(h0 / h1)
+            for e0, e1, h0, h1 in zip(errors, errors[1:], dts, dts[1:])]
+
+
+def amplification_factor(rho_inf: float, lam_dt: float = -1e8) -> float:
+    """Spectral radius of the one-step map (y, Δt ẏ) → (y, Δt ẏ) of y' = λ y, λΔt → −∞."""
+    dt = 1.0
+    W, ga = _ode(1, dt, rho_inf)
+    q = ufl.TestFunction(W)
+    solver = NewtonSolver(ga.residual(lambda Y, Yd: (Yd - lam_dt * Y) * q * ufl.dx), ga.y,
+                          options=NewtonOptions(rtol=1e-14, atol=1e-300, stol=0.0, max_it=3,
+                                                prefix="amp_"))
+    columns = []
+    for y0, ydot0 in ((1.0, 0.0), (0.0, 1.0 / dt)):
+        ga.y_n.x.array[:], ga.ydot_n.x.array[:] = y0, ydot0
+        if not ga.step(solver).converged:
+            raise RuntimeError("stiff step did not converge")
+        columns.append([ga.y_n.x.array[0], dt * ga.ydot_n.x.array[0]])
+    return float(max(abs(np.linalg.eigvals(np.array(columns).T))))
+
+
+def oscillator_energies(rho_inf, steps=200, dt=0.1) -> np.ndarray:
+    """Energy / initial energy after each step, undamped oscillator."""
+    osc = Oscillator(dt, rho_inf, damping=0.0)
+    e0, out = osc.energy(), []
+    for _ in range(steps):
+        osc.ga.step(osc.solver)
+        out.append(osc.energy() / e0)
+    return np.array(out)
+
+
+# === solid: closed forms =========================================================================
+
+def closed_form_P(F, kappa, mu, fibers=()):
+    """P = μ J^(−2/d)(F − (1/d) tr C F^−T) + κ/2 (J² − 1) F^−T + Σ 4 k₁ (H−1) e^{k₂(H−1)²} F A
+    (fibers in tension only), written out by hand with numpy."""
+    F = np.asarray(F, dtype=float)
+    d = F.shape[0]
+    J, C, FinvT = np.linalg.det(F), F.T @ F, np.linalg.inv(F).T
+    P = mu * J ** (-2 / d) * (F - np.trace(C) / d * FinvT) + kappa / 2 * (J**2 - 1) * FinvT
+    for k1, k2, a in fibers:
+        a = np.asarray(a, dtype=float)
+        H = a @ C @ a
+        if H > 1:
+            P = P + 4 * k1 * (H - 1) * math.exp(k2 * (H - 1) ** 2) * F @ np.outer(a, a)
+    return P
+
+
+def paper_P_star(F, Oh, zeta, nu, rho_ratio, Upsilon, k2, a, printed=False):
+    """The paper's dimensionless P* (stress in ρ₀ˢU²), rho_ratio = ρ₁/ρ₀ˢ.
+
+    printed=True reproduces the text as printed: (1 + ν) in the volumetric coefficient where
+    κ/(ρ₀ˢU²)/2 = Oh² (ρ₁/ρ₀ˢ) / (6 ζ (1 − 2ν)) is needed, and 4Υ/k₂ where the energy gives 4Υ."""
+    F = np.asarray(F, dtype=float)
+    d = F.shape[0]
+    J, C = np.linalg.det(F), F.T @ F
+    Cinv = np.linalg.inv(C)
+    a = np.asarray(a, dtype=float)
+    H = a @ C @ a
+    base = Oh**2 * rho_ratio / zeta
+    iso = base / (2 * (1 + nu)) * F @ (J ** (-2 / d) * (np.eye(d) - np.trace(C) / d * Cinv))
+    vol = base / (6 * ((1 + nu) if printed else (1 - 2 * nu))) * (J**2 - 1) * F @ Cinv
+    fib = (4 * Upsilon / (k2 if printed else 1.0)) * math.exp(k2 * (H - 1) ** 2) * (H - 1) \
+        * F @ np.outer(a, a) if H > 1 else 0.0
+    return iso + vol + fib
+
+
+def ufl_P_at(F, material) -> np.ndarray:
+    """P = ∂W/∂F from UFL at one constant deformation gradient (assembled on a unit cell)."""
+    F = np.asarray(F, dtype=float)
+    d = F.shape[0]
+    m = dmesh.create_unit_square(MPI.COMM_SELF, 1, 1) if d == 2 else \
+        dmesh.create_unit_cube(MPI.COMM_SELF, 1, 1, 1)
+    Fc = fem.Constant(m, PETSc.ScalarType(F))
+    P = first_piola(material(m), Fc)
+    return np.array([[fem.assemble_scalar(fem.form(P[i, j] * ufl.dx)) for j in range(d)]
+                     for i in range(d)])
+
+
+# === solid: static solves ========================================================================
+
+@dataclass
+class StaticSolid:
+    """A static hyperelastic problem on a unit square/cube: Div P + f = 0."""
+    mesh: object
+    degree: int
+    material: object
+
+    def __post_init__(self):
+        d = self.mesh.topology.dim
+        self.V = compat.function_space(self.mesh, "Lagrange", self.degree, (d,))
+        self.u = fem.Function(self.V, name="u")
+        self.w = ufl.TestFunction(self.V)
+
+    def residual(self, body_force=None, traction=None, ds=None, quadrature_degree=None):
+        dx = ufl.dx(metadata={"quadrature_degree": quadrature_degree}) if quadrature_degree else ufl.dx
+        F = deformation_gradient(self.u)
+        r = ufl.inner(first_piola(self.material, F), ufl.grad(self.w)) * dx
+        if body_force is not None:
+            r -= ufl.inner(body_force, self.w) * dx
+        if traction is not None:
+            r -= ufl.inner(traction, self.w) * ds
+        return r
+
+    def bc(self, where, value, component=None):
+        """Dirichlet u (or u_component) = value(x) on the boundary facets where(x) is true."""
+        fdim = self.mesh.topology.dim - 1
+        facets = dmesh.locate_entities_boundary(self.mesh, fdim, where)
+        if component is None:
+            g = fem.Function(self.V)
+            g.interpolate(value)
+            return fem.dirichletbc(g, fem.locate_dofs_topological(self.V, fdim, facets))
+        Vi, _ = self.V.sub(component).collapse()
+        g = fem.Function(Vi)
+        g.interpolate(value)
+        dofs = fem.locate_dofs_topological((self.V.sub(component), Vi), fdim, facets)
+        return fem.dirichletbc(g, dofs, self.V.sub(component))
+
+    def solve(self, residual, bcs, options: NewtonOptions, check=True):
+        """Newton from the current u; a failed solve leaves u as it was (never NaN)."""
+        start = self.u.x.array.copy()
+        solver = NewtonSolver(residual, self.u, bcs, options=options)
+        result = solver.solve()
+        if not result.converged or not np.all(np.isfinite(self.u.x.array)):
+            result.converged = False
+            self.u.x.array[:] = start
+        health = solid_health(self.u, self.material)
+        if check and result.converged:
+            health.check()
+        return result, health
+
+
+def uniaxial_semi_analytic(lam, kappa, mu, fibers, d=2):
+    """Uniaxial stress along x at stretch λ: F = [[λ, a], [0, b]] (rotation fixed by F21 = 0,
+    and F_zz = c in 3D) with all stress components but P11 zero. Returns (F, P)."""
+    from scipy.optimize import fsolve
+
+    def F_of(z):
+        F = np.eye(d)
+        F[0, 0], F[0, 1], F[1, 1] = lam, z[0], z[1]
+        if d == 3:
+            F[2, 2] = z[2]
+        return F
+
+    def lateral(z):
+        P = closed_form_P(F_of(z), kappa, mu, fibers)
+        return [P[0, 1], P[1, 1]] + ([P[2, 2]] if d == 3 else [])
+
+    z0 = [0.0, 1.0 / math.sqrt(lam)] + ([1.0 / math.sqrt(lam)] if d == 3 else [])
+    z = fsolve(lateral, z0, xtol=1e-13)
+    F = F_of(z)
+    P = closed_form_P(F, kappa, mu, fibers)
+    if np.abs(lateral(z)).max() > 1e-12 * abs(P[0, 0]) + 1e-15 * (kappa + mu):
+        raise RuntimeError(f"uniaxial semi-analytical solve failed at stretch {lam}")
+    return F, P
+
+
+def _material(kappa, mu, fibers, delta=0.0):
+    return FiberReinforced(NeoHookean(kappa=kappa, mu=mu),
+                           tuple(FiberFamily(k1, k2, list(a), delta) for k1, k2, a in fibers))
+
+
+def uniaxial_fe(lam, kappa, mu, fibers, n=2, degree=1):
+    """Homogeneous stretch of the unit square, u = (F − I) X on its boundary with the
+    semi-analytical F: returns (FE traction on the right edge, on the top edge, semi-analytical
+    P11, max |u_h − u_exact| at the nodes)."""
+    F, P = uniaxial_semi_analytic(lam, kappa, mu, fibers)
+    m = dmesh.create_unit_square(MPI.COMM_SELF, n, n, dmesh.CellType.triangle)
+    prob = StaticSolid(m, degree, _material(kappa, mu, fibers))
+    G = F - np.eye(2)
+    exact = lambda x: np.vstack([G[0, 0] * x[0] + G[0, 1] * x[1], G[1, 0] * x[0] + G[1, 1] * x[1]])  # noqa: E731
+    bc = prob.bc(lambda x: np.full(x.shape[1], True), exact)
+    result, _ = prob.solve(prob.residual(), [bc], NewtonOptions(**TIGHT, prefix="uni_"))
+    if not result.converged:
+        raise RuntimeError(f"uniaxial FE solve: {result.reason}")
+    u_ex = fem.Function(prob.V)
+    u_ex.interpolate(exact)
+    facets = dmesh.locate_entities_boundary(m, 1, lambda x: np.isclose(x[0], 1.0) | np.isclose(x[1], 1.0))
+    marker = np.where(np.isclose(compat.entity_coordinates(m, 1, facets)[:, :, 0], 1.0).all(axis=1), 1, 2)
+    order = np.argsort(facets)
+    tags = dmesh.meshtags(m, 1, facets[order].astype(np.int32), marker[order].astype(np.int32))
+    ds = ufl.Measure("ds", domain=m, subdomain_data=tags)
+    Ph = first_piola(prob.material, deformation_gradient(prob.u))
+    right = fem.assemble_scalar(fem.form(Ph[0, 0] * ds(1)))
+    top = max(abs(fem.assemble_scalar(fem.form(Ph[i, 1] * ds(2)))) for i in range(2))
+    return right, top, P[0, 0], float(np.abs(prob.u.x.array - u_ex.x.array).max())
+
+
+def manufactured_error(n: int, degree: int) -> float:
+    """L2 error of a manufactured finite-strain solution with fibers (β = 30°) in tension
+    everywhere: a 20 % stretch along them plus a smooth perturbation. (Where fibers switch on,
+    H = 1, the body force jumps and the solution is not smooth enough for P2's third order.)"""
+    m = dmesh.create_unit_square(MPI.COMM_SELF, n, n)
+    a = (math.cos(math.pi / 6), math.sin(math.pi / 6))
+    material = _material(5.0 / 3.0, 1.0, [(2.0, 2.0, a)])
+    prob = StaticSolid(m, degree, material)
+    x = ufl.SpatialCoordinate(m)
+    av = ufl.as_vector(a)
+    u_exact = 0.2 * ufl.inner(av, x) * av + 0.05 * ufl.as_vector(
+        [ufl.sin(ufl.pi * x[0]) * ufl.cos(ufl.pi * x[1]), x[0] ** 2 * ufl.sin(ufl.pi * x[1])])
+    f = -ufl.div(first_piola(material, deformation_gradient(u_exact)))
+    ex = fem.Function(prob.V)
+    compat.interpolate_expression(ex, u_exact)
+    fdim = 1
+    facets = dmesh.locate_entities_boundary(m, fdim, lambda x: np.full(x.shape[1], True))
+    bc = fem.dirichletbc(ex, fem.locate_dofs_topological(prob.V, fdim, facets))
+    prob.u.x.array[:] = ex.x.array  # start near the answer: this checks the discretisation
+    result, _ = prob.solve(prob.residual(f, quadrature_degree=2 * degree + 6), [bc],
+                           NewtonOptions(**TIGHT, prefix="mms_"))
+    if not result.converged:
+        raise RuntimeError(f"manufactured solve: {result.reason}")
+    e = prob.u - u_exact
+    err2 = fem.assemble_scalar(fem.form(ufl.inner(e, e) * ufl.dx(metadata={"quadrature_degree": 2 * degree + 6})))
+    return math.sqrt(err2)
+
+
+def uniaxial_fe_lateral_free(lam, kappa, mu, fibers, n=4, degree=1):
+    """Stretch along x with rollers (u_x = 0 on the left, u_y = 0 at the bottom, u_x = λ − 1 on the
+    right, top free): for fibers along x or y the answer is homogeneous. Returns (FE reaction on
+    the right edge, FE lateral stretch F22, semi-analytical P11, semi-analytical F22)."""
+    F, P = uniaxial_semi_analytic(lam, kappa, mu, fibers)
+    m = dmesh.create_unit_square(MPI.COMM_SELF, n, n)
+    prob = StaticSolid(m, degree, _material(kappa, mu, fibers))
+    bcs = [prob.bc(lambda x: np.isclose(x[0], 0.0), lambda x: np.zeros(x.shape[1]), 0),
+           prob.bc(lambda x: np.isclose(x[1], 0.0), lambda x: np.zeros(x.shape[1]), 1),
+           prob.bc(lambda x: np.isclose(x[0], 1.0), lambda x: np.full(x.shape[1], lam - 1), 0)]
+    result, _ = prob.solve(prob.residual(), bcs, NewtonOptions(**TIGHT, prefix="unilat_"))
+    if not result.converged:
+        raise RuntimeError(f"uniaxial FE solve: {result.reason}")
+    right = dmesh.locate_entities_boundary(m, 1, lambda x: np.isclose(x[0], 1.0))
+    tags = dmesh.meshtags(m, 1, np.sort(right).astype(np.int32), np.ones(len(right), np.int32))
+    ds = ufl.Measure("ds", domain=m, subdomain_data=tags)
+    Fh = deformation_gradient(prob.u)
+    reaction = fem.assemble_scalar(fem.form(first_piola(prob.material, Fh)[0, 0] * ds(1)))
+    F22 = fem.assemble_scalar(fem.form(Fh[1, 1] * ufl.dx))
+    return reaction, F22, P[0, 0], F[1, 1]
+
+
+def linearised_moduli(kappa, mu, d, fibers=(), strain=1e-6):
+    """(Young's modulus, Poisson's ratio) of the model in uniaxial stress at a tiny stretch."""
+    F, P = uniaxial_semi_analytic(1 + strain, kappa, mu, fibers, d=d)
+    return P[0, 0] / strain, -(F[1, 1] - 1) / strain
+
+
+def oscillating_layer_energy(rho_inf, dt, steps, n=4, degree=2, amplitude=0.05, fibers=True,
+                             delta=0.0):
+    """A square clamped at the bottom, set moving by an initial velocity, no load: the total
+    energy (kinetic + elastic) after each step divided by the initial one."""
+    m = dmesh.create_unit_square(MPI.COMM_SELF, n, n)
+    W = compat.mixed_space(m, [("Lagrange", degree, (2,)), ("Lagrange", degree, (2,))])
+    y = fem.Function(W)
+    ga = GeneralizedAlpha(y, dt, rho_inf)
+    material = _material(5.0 / 3.0, 1.0, [(1.0, 2.0, (0.5, math.sqrt(3) / 2))] if fibers else [],
+                         delta)
+    w, psi = ufl.TestFunctions(W)
+    residual = ga.residual(lambda Y, Yd: solid_momentum(Y[0], Y[1], Yd[0], Yd[1], w, psi,
+                                                        material, 1.0, ufl.dx))
+    bottom = dmesh.locate_entities_boundary(m, 1, lambda x: np.isclose(x[1], 0.0))
+    bcs = []
+    for i in range(2):
+        Vi, _ = W.sub(i).collapse()
+        zero = fem.Function(Vi)
+        bcs.append(fem.dirichletbc(zero, fem.locate_dofs_topological((W.sub(i), Vi), 1, bottom),
+                                   W.sub(i)))
+    # initial velocity: a sway of the top, zero at the clamped bottom
+    V1, dofs1 = W.sub(1).collapse()
+    v0 = fem.Function(V1)
+    v0.interpolate(lambda x: np.vstack([amplitude * x[1] ** 2, 0.5 * amplitude * x[0] * x[1]]))
+    ga.y_n.x.array[dofs1] = v0.x.array
+    ga.ydot_n.x.array[W.sub(0).collapse()[1]] = v0.x.array  # consistent rates: du/dt = v, dv/dt = 0
+    ga.restore()
+    solver = NewtonSolver(residual, y, bcs, options=NewtonOptions(**TIGHT, prefix="layer_"))
+    u, v = ufl.split(ga.y_n)
+    energy = fem.form((0.5 * ufl.inner(v, v) + material.strain_energy(deformation_gradient(u))
+                       - material.strain_energy(ufl.Identity(2))) * ufl.dx)
+    e0 = fem.assemble_scalar(energy)
+    out = []
+    for _ in range(steps):
+        result = ga.step(solver)
+        if not result.converged:
+            raise RuntimeError(f"oscillating layer step did not converge: {result}")
+        out.append(fem.assemble_scalar(energy) / e0)
+    return np.array(out)
+
+
+def _status(result, health_error=None) -> str:
+    if health_error is not None:
+        return f"stopped: {health_error}"
+    return "converged" if result.converged else f"failed cleanly: {result.reason}"
+
+
+def ridge_load(nu=0.25, degree=2, n=16, k1=0.0, k2=1.0, beta_deg=30.0, delta=0.0, load=0.5,
+               width=0.05, max_it=50):
+    """A unit square clamped at the bottom, pulled up at the middle of its top by a Gaussian
+    traction (a wetting ridge in miniature); μ = 1. Returns (u_y at the top centre, Newton
+    result, health, the error raised by the health check or None)."""
+    kappa, mu = 2 * (1 + nu) / (3 * (1 - 2 * nu)), 1.0
+    a = (math.cos(math.radians(beta_deg)), math.sin(math.radians(beta_deg)))
+    m = dmesh.create_unit_square(MPI.COMM_SELF, n, n)
+    prob = StaticSolid(m, degree, _material(kappa, mu, [(k1, k2, a)] if k1 else [], delta))
+    bc = prob.bc(lambda x: np.isclose(x[1], 0.0), lambda x: np.zeros((2, x.shape[1])))
+    top = dmesh.locate_entities_boundary(m, 1, lambda x: np.isclose(x[1], 1.0))
+    tags = dmesh.meshtags(m, 1, np.sort(top).astype(np.int32), np.ones(len(top), np.int32))
+    x = ufl.SpatialCoordinate(m)
+    t = ufl.as_vector([0.0, load / (width * math.sqrt(math.pi)) * ufl.exp(-((x[0] - 0.5) / width) ** 2)])
+    residual = prob.residual(traction=t, ds=ufl.Measure("ds", domain=m, subdomain_data=tags)(1),
+                             quadrature_degree=2 * degree + 2)
+    result, health = prob.solve(residual, [bc], NewtonOptions(**TIGHT, max_it=max_it,
+                                                              prefix="ridge_"), check=False)
+    error = None
+    if result.converged:
+        try:
+            health.check()
+        except SolidBreakdown as err:
+            error = str(err)
+    top_dof = np.flatnonzero(np.isclose(prob.V.tabulate_dof_coordinates()[:, 0], 0.5)
+                             & np.isclose(prob.V.tabulate_dof_coordinates()[:, 1], 1.0))
+    uy = float(prob.u.x.array[2 * top_dof[0] + 1]) if top_dof.size else float("nan")
+    return uy, result, health, error
+
+
+def homogeneous_deformation(F, kappa=5.0 / 3.0, mu=1.0, fibers=(), n=2):
+    """Impose u = (F − I) X on the unit square's boundary: (Newton result, health, error)."""
+    m = dmesh.create_unit_square(MPI.COMM_SELF, n, n)
+    prob = StaticSolid(m, 1, _material(kappa, mu, fibers))
+    G = np.asarray(F) - np.eye(2)
+    bc = prob.bc(lambda x: np.full(x.shape[1], True),
+                 lambda x: np.vstack([G[0, 0] * x[0] + G[0, 1] * x[1], G[1, 0] * x[0] + G[1, 1] * x[1]]))
+    result, health = prob.solve(prob.residual(), [bc], NewtonOptions(**TIGHT, max_it=50,
+                                                                     prefix="homog_"), check=False)
+    error = None
+    if result.converged:
+        try:
+            health.check()
+        except SolidBreakdown as err:
+            error = str(err)
+    return result, health, error
+
+
+def stiff_cases() -> list[dict]:
+    """The extreme cases of the solid, each with its outcome (never a NaN passed on as a result)."""
+    rows = []
+    along = [(500.0, 50.0, (1.0, 0.0))]  # k1 = 500 mu (1 MPa on a 5 kPa matrix), k2 = 50
+    for lam in (1.1, 1.3):
+        result, health, error = homogeneous_deformation(np.diag([lam, 1.0]), fibers=along)
+        rows.append(dict(case=f"k1 = 500 mu, k2 = 50, stretch {lam} along fibers",
+                         newton=result.iterations, status=_status(result, error),
+                         exponent=health.max_fiber_exponent, min_J=health.min_J))
+    result, health, error = homogeneous_deformation(np.diag([3.2, 1.0]), fibers=along)
+    rows.append(dict(case="k1 = 500 mu, k2 = 50, stretch 3.2 along fibers (exp overflow)",
+                     newton=result.iterations, status=_status(result, error),
+                     exponent=health.max_fiber_exponent, min_J=health.min_J))
+    result, health, error = homogeneous_deformation(np.diag([0.03, 0.03]))
+    rows.append(dict(case="compression to det F = 9e-4", newton=result.iterations,
+                     status=_status(result, error), exponent=0.0, min_J=health.min_J))
+    result, health, error = homogeneous_deformation(np.diag([-0.2, 1.0]))
+    rows.append(dict(case="inverted (det F < 0) imposed", newton=result.iterations,
+                     status=_status(result, error), exponent=0.0, min_J=health.min_J))
+    for k1, k2 in ((44.0, 10.0), (500.0, 50.0)):
+        for delta in (0.0, 0.01, 0.05):
+            uy, result, health, error = ridge_load(k1=k1, k2=k2, delta=delta, load=0.5)
+            rows.append(dict(case=f"ridge load, k1 = {k1:g} mu, k2 = {k2:g}, 30 deg, switch "
+                                  f"delta = {delta:g}", newton=result.iterations,
+                             status=_status(result, error), exponent=health.max_fiber_exponent,
+                             min_J=health.min_J, uy=uy))
+    return rows
+
+
+def locking_table(n=8, reference_n=64) -> list[dict]:
+    """Ridge load at nu = 0.25 and 0.499: u_y at the top centre, P1 and P2 on an n x n mesh,
+    against P2 on reference_n x reference_n. P1 triangles lock as nu -> 1/2; P2 does not."""
+    rows = []
+    for nu in (0.25, 0.499):
+        ref = ridge_load(nu=nu, degree=2, n=reference_n, load=0.05)[0]
+        for degree in (1, 2):
+            uy = ridge_load(nu=nu, degree=degree, n=n, load=0.05)[0]
+            rows.append(dict(nu=nu, degree=degree, n=n, uy=uy, reference=ref,
+                             error=abs(uy - ref) / abs(ref)))
+    return rows

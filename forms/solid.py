@@ -1,0 +1,137 @@
+"""The solid: a compressible neo-Hookean matrix reinforced by fiber families active in tension.
+
+Strain energy (paper, Eqs. w_solidgeneral, w_iso, w_solid), d the space dimension::
+
+    W     = W_vol + W_iso + Σ_families W_aniso
+    W_vol = κ/2 (½ (J² − 1) − ln J)
+    W_iso = μ/2 (J^(−2/d) tr C − d)
+    W_aniso = k₁/k₂ (exp(k₂ ⟨H − 1⟩²) − 1),   H = tr(C A) = d₀·C d₀,   A = d₀ ⊗ d₀
+
+⟨·⟩ is the positive part: fibers carry no load in compression (H < 1). P = ∂W/∂F (= 2F ∂W/∂C)
+comes from UFL, so the energy is written once. Moduli may be numbers, `fem.Constant`s or UFL
+expressions of X (a stiffness gradient); every modulus is in the stress unit of the caller (the
+scaled runs use ρU², see `fibrotaxis.parameters`).
+
+Note on d = 2: W_iso with J^(−2/d) makes the 2D model a 2D continuum with bulk modulus κ and
+shear modulus μ (σ ≈ κ tr ε I + 2μ dev₂ ε at small strain), which is not plane strain of the 3D
+material with the same E, ν; the tests check each against its own linearisation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import ufl
+
+from .kinematics import deformation_gradient, right_cauchy_green
+
+__all__ = ["NeoHookean", "FiberFamily", "FiberReinforced", "first_piola", "solid_momentum",
+           "elastic_energy_density", "EXP_MAX", "bulk_shear_from_E_nu"]
+
+#: exponents k₂⟨H−1⟩² beyond this are continued by a quadratic Taylor expansion of exp, so the
+#: residual stays finite (e^200 ≈ 7e86: any such state is far outside the model's validity and
+#: is reported as an error by `fibrotaxis.diagnostics.solid_health`).
+EXP_MAX = 200.0
+
+
+def bulk_shear_from_E_nu(E, nu):
+    """κ = E / (3 (1 − 2ν)), μ = E / (2 (1 + ν)) (the paper's definitions of E and ν)."""
+    return E / (3 * (1 - 2 * nu)), E / (2 * (1 + nu))
+
+
+@dataclass(frozen=True)
+class NeoHookean:
+    """Compressible neo-Hookean matrix: W_vol + W_iso."""
+    kappa: Any
+    mu: Any
+
+    @classmethod
+    def from_E_nu(cls, E, nu) -> "NeoHookean":
+        kappa, mu = bulk_shear_from_E_nu(E, nu)
+        return cls(kappa=kappa, mu=mu)
+
+    def strain_energy(self, F):
+        d = F.ufl_shape[0]
+        J = ufl.det(F)
+        C = right_cauchy_green(F)
+        W_vol = self.kappa / 2 * ((J**2 - 1) / 2 - ufl.ln(J))     # volumetric
+        W_iso = self.mu / 2 * (J ** (-2 / d) * ufl.tr(C) - d)      # isochoric
+        return W_vol + W_iso
+
+
+def positive_part(x, delta: float = 0.0):
+    """⟨x⟩ = max(x, 0); with δ > 0 the C¹ ramp 0 (x ≤ 0), x²/(2δ) (0 < x < δ), x − δ/2 (x ≥ δ):
+    no energy and no stress at x ≤ 0 (no prestress of the reference state) and a continuous
+    tangent at x = 0, where the sharp switch jumps."""
+    if delta == 0.0:
+        return ufl.conditional(ufl.gt(x, 0), x, 0)
+    return ufl.conditional(ufl.le(x, 0), 0,
+                           ufl.conditional(ufl.lt(x, delta), x**2 / (2 * delta), x - delta / 2))
+
+
+def safe_exp(x, x_max: float = EXP_MAX):
+    """exp(x) for x < x_max, its quadratic Taylor continuation beyond (finite, C²)."""
+    s = x - x_max
+    return ufl.conditional(ufl.lt(x, x_max), ufl.exp(x), ufl.exp(x_max) * (1 + s + s**2 / 2))
+
+
+@dataclass(frozen=True)
+class FiberFamily:
+    """One fiber family along the reference unit vector d₀, active in tension only.
+
+    delta: width of the smoothed switch (0: sharp, as in the paper)."""
+    k1: Any
+    k2: Any
+    direction: Sequence[float] | Any
+    delta: float = 0.0
+
+    def stretch_invariant(self, F):
+        """H = tr(C A) = d₀·C d₀ (the squared fiber stretch)."""
+        a = ufl.as_vector(self.direction) if isinstance(self.direction, (list, tuple)) \
+            else self.direction
+        return ufl.inner(right_cauchy_green(F) * a, a)
+
+    def exponent(self, F):
+        """k₂ ⟨H − 1⟩²."""
+        return self.k2 * positive_part(self.stretch_invariant(F) - 1, self.delta) ** 2
+
+    def strain_energy(self, F):
+        return self.k1 / self.k2 * (safe_exp(self.exponent(F)) - 1)
+
+
+@dataclass(frozen=True)
+class FiberReinforced:
+    """Matrix + fiber families (none: the isotropic solid)."""
+    matrix: NeoHookean
+    fibers: tuple[FiberFamily, ...] = field(default=())
+
+    def strain_energy(self, F):
+        return self.matrix.strain_energy(F) + sum(f.strain_energy(F) for f in self.fibers)
+
+
+def first_piola(material, F):
+    """P = ∂W/∂F."""
+    F = ufl.variable(F)
+    return ufl.diff(material.strain_energy(F), F)
+
+
+def elastic_energy_density(material, u):
+    return material.strain_energy(deformation_gradient(u))
+
+
+def solid_momentum(u, v, u_dot, v_dot, w, psi, material, rho_s, dx, traction=None, ds=None):
+    """Solid dynamics in first-order form on the reference configuration (weak form B^s)::
+
+        ∫ ρₛ ∂t v · w + P(F) : ∇w dX − ∫ t̄ · w dS  +  ∫ (∂t u − v) · ψ dX  = 0
+
+    u, v: displacement and velocity (stage values); u_dot, v_dot their rates; w, ψ test
+    functions; t̄ an optional reference traction on ds."""
+    F = deformation_gradient(u)
+    inertia = rho_s * ufl.inner(v_dot, w) * dx                    # ρₛ ∂t v · w
+    stress = ufl.inner(first_piola(material, F), ufl.grad(w)) * dx  # P : ∇w
+    kinematic = ufl.inner(u_dot - v, psi) * dx                     # ∂t u = v
+    residual = inertia + stress + kinematic
+    if traction is not None:
+        residual -= ufl.inner(traction, w) * ds                    # applied traction
+    return residual
