@@ -144,7 +144,8 @@ def dimensionless(scene: Scene) -> Dimensionless:
             U_fam = fam["k1"] * s["fluid"]["eta1"] ** 2 / (sol["rho_s"] * s["fluid"]["gamma"] ** 2) \
                 if "fluid" in s else None
             fibers.append({"k1": fam["k1"] / stress, "k2": fam["k2"], "Upsilon": U_fam,
-                           "direction": list(fiber_direction(fam, s.dim))})
+                           "direction": list(fiber_direction(fam, s.dim)),
+                           "switch_delta": fam["switch_delta"]})
         if fibers:
             Upsilon, k2 = fibers[0]["Upsilon"], fibers[0]["k2"]
             scaled["fibers"] = fibers

@@ -114,6 +114,8 @@ _FIBER_FAMILY = {
     "beta_deg": Key(_FLOAT, None, _closed(0.0, 180.0),
                     "fiber angle from +x in the x-y plane [deg] (2D and 3D)"),
     "direction": Key(list, None, _unit_vector, "fiber unit vector in the reference configuration"),
+    "switch_delta": Key(_FLOAT, 0.0, _non_negative,
+                        "width of the smoothed tension switch in H - 1 (0: sharp, as the paper)"),
 }
 
 SCHEMA: dict[str, dict[str, Key]] = {

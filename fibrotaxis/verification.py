@@ -441,15 +441,12 @@ def stiff_cases() -> list[dict]:
     """The extreme cases of the solid, each with its outcome (never a NaN passed on as a result)."""
     rows = []
     along = [(500.0, 50.0, (1.0, 0.0))]  # k1 = 500 mu (1 MPa on a 5 kPa matrix), k2 = 50
-    for lam in (1.1, 1.3):
+    # 2.2: k2 (H - 1)^2 = 737 > 709, beyond double precision's exp; 3.2: far beyond
+    for lam in (1.1, 1.3, 2.2, 3.2):
         result, health, error = homogeneous_deformation(np.diag([lam, 1.0]), fibers=along)
         rows.append(dict(case=f"k1 = 500 mu, k2 = 50, stretch {lam} along fibers",
                          newton=result.iterations, status=_status(result, error),
                          exponent=health.max_fiber_exponent, min_J=health.min_J))
-    result, health, error = homogeneous_deformation(np.diag([3.2, 1.0]), fibers=along)
-    rows.append(dict(case="k1 = 500 mu, k2 = 50, stretch 3.2 along fibers (exp overflow)",
-                     newton=result.iterations, status=_status(result, error),
-                     exponent=health.max_fiber_exponent, min_J=health.min_J))
     result, health, error = homogeneous_deformation(np.diag([0.03, 0.03]))
     rows.append(dict(case="compression to det F = 9e-4", newton=result.iterations,
                      status=_status(result, error), exponent=0.0, min_J=health.min_J))

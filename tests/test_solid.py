@@ -129,7 +129,9 @@ def test_stiff_and_extreme_cases_end_cleanly():
         assert np.isfinite(r["min_J"]) and np.isfinite(r["exponent"])
     assert rows["k1 = 500 mu, k2 = 50, stretch 1.3 along fibers"]["status"] == "converged"
     assert rows["k1 = 500 mu, k2 = 50, stretch 1.3 along fibers"]["exponent"] == pytest.approx(50 * 0.69**2)
-    assert rows["k1 = 500 mu, k2 = 50, stretch 3.2 along fibers (exp overflow)"]["status"] != "converged"
+    assert rows["k1 = 500 mu, k2 = 50, stretch 2.2 along fibers"]["status"].startswith(
+        "stopped: fiber law overflow")                      # exp(737) would be inf
+    assert rows["k1 = 500 mu, k2 = 50, stretch 3.2 along fibers"]["status"] != "converged"
     assert "collapsed" in rows["compression to det F = 9e-4"]["status"]
     assert "collapsed" in rows["inverted (det F < 0) imposed"]["status"]
     # smoothing the switch lets the stiffest inhomogeneous case converge
@@ -144,3 +146,32 @@ def test_p1_locks_near_incompressibility_p2_does_not():
     rows = {(r["nu"], r["degree"]): r["error"] for r in V.locking_table(n=8, reference_n=32)}
     assert rows[(0.499, 1)] > 2.5 * rows[(0.25, 1)]      # P1: locking
     assert rows[(0.499, 2)] < 0.05                       # P2 on the same mesh: fine
+
+
+def test_scene_material_durotaxis_gradient_and_fibers():
+    """The scene's material: E linear 5 → 50 kPa in x (Fig. 4), fibers as Constants (Fig. 3)."""
+    from dolfinx import fem, mesh as dmesh
+    from mpi4py import MPI
+    import ufl
+    from fibrotaxis.materials import solid_material
+    duro = dimensionless(scene.load("fig4_durotaxis"))
+    box = duro.scaled["box"]
+    m = dmesh.create_rectangle(MPI.COMM_SELF, [[0, 0], [box[0], 0.3]], [20, 2])
+    mat = solid_material(duro, m)
+    assert mat.fibers == ()
+    mean_mu = fem.assemble_scalar(fem.form(mat.matrix.mu * ufl.dx)) / (box[0] * 0.3)
+    assert mean_mu == pytest.approx(sum(duro.scaled["mu_s"]) / 2, rel=1e-12)
+    x_mu = fem.assemble_scalar(fem.form(ufl.SpatialCoordinate(m)[0] * mat.matrix.mu * ufl.dx))
+    lo, hi = duro.scaled["mu_s"]  # first moment of a linear profile
+    assert x_mu / (0.3 * box[0] ** 2) == pytest.approx(lo / 2 + (hi - lo) / 3, rel=1e-12)
+    fig3 = dimensionless(scene.load("fig3", {"fibers.switch_delta": 0.01}))
+    mat = solid_material(fig3, m)
+    (fam,) = mat.fibers
+    assert float(fam.k1.value) == pytest.approx(fig3.scaled["fibers"][0]["k1"]) and fam.delta == 0.01
+    sharp = dimensionless(scene.load("fig3"))
+    s = sharp.scaled
+    fam = s["fibers"][0]
+    for F in (np.array([[1.1, 0.05], [0.0, 0.95]]), np.array([[0.9, 0.0], [0.1, 0.9]])):
+        P_scene = V.ufl_P_at(F, lambda mm: solid_material(sharp, mm))
+        P = V.closed_form_P(F, s["kappa_s"], s["mu_s"], [(fam["k1"], fam["k2"], fam["direction"])])
+        assert np.abs(P_scene - P).max() < 1e-12 * np.abs(P).max()
