@@ -123,4 +123,4 @@ def element_degree(V) -> int:
 def interpolate_expression(f, expr) -> None:
     """f ← interpolant of the UFL expression `expr` at f's interpolation points."""
     points = f.function_space.element.interpolation_points
-    f.interpolate(dolfinx.fem.Expression(expr, points() if _OLD else points))
+    f.interpolate(dolfinx.fem.Expression(expr, points() if callable(points) else points))

@@ -107,7 +107,9 @@ class NewtonSolver:
 
     # --- SNES callbacks ----------------------------------------------------------------------
     def _sync(self, x):
-        """u ← x (SNES evaluates trial points of the line search in its own vectors)."""
+        """u ← x (SNES evaluates trial points of the line search in its own vectors); x's ghosts
+        are refreshed too, as the Dirichlet lifting reads them."""
+        x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
         x.copy(self._x)
         self._x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
 

@@ -286,11 +286,11 @@ def uniaxial_fe(lam, kappa, mu, fibers, n=2, degree=1):
     return right, top, P[0, 0], float(np.abs(prob.u.x.array - u_ex.x.array).max())
 
 
-def manufactured_error(n: int, degree: int) -> float:
+def manufactured_error(n: int, degree: int, comm=MPI.COMM_SELF) -> float:
     """L2 error of a manufactured finite-strain solution with fibers (β = 30°) in tension
     everywhere: a 20 % stretch along them plus a smooth perturbation. (Where fibers switch on,
     H = 1, the body force jumps and the solution is not smooth enough for P2's third order.)"""
-    m = dmesh.create_unit_square(MPI.COMM_SELF, n, n)
+    m = dmesh.create_unit_square(comm, n, n)
     a = (math.cos(math.pi / 6), math.sin(math.pi / 6))
     material = _material(5.0 / 3.0, 1.0, [(2.0, 2.0, a)])
     prob = StaticSolid(m, degree, material)
@@ -311,7 +311,7 @@ def manufactured_error(n: int, degree: int) -> float:
         raise RuntimeError(f"manufactured solve: {result.reason}")
     e = prob.u - u_exact
     err2 = fem.assemble_scalar(fem.form(ufl.inner(e, e) * ufl.dx(metadata={"quadrature_degree": 2 * degree + 6})))
-    return math.sqrt(err2)
+    return math.sqrt(comm.allreduce(err2, op=MPI.SUM))
 
 
 def uniaxial_fe_lateral_free(lam, kappa, mu, fibers, n=4, degree=1):

@@ -50,3 +50,13 @@ def test_vtk_mesh_and_entity_coordinates(square):
     pts = compat.entity_coordinates(square, 1, boundary)
     assert pts.shape == (4, 2, 3) and np.allclose(pts[:, :, 1], 0.0)
     assert np.linalg.norm(pts[:, 1] - pts[:, 0], axis=1) == pytest.approx(np.full(4, 0.25))
+
+
+def test_element_degree_and_expression_interpolation(square):
+    V2 = compat.function_space(square, "Lagrange", 2, (2,))
+    assert compat.element_degree(V2) == 2
+    assert compat.element_degree(compat.function_space(square, "DG", 0)) == 0
+    x = ufl.SpatialCoordinate(square)
+    f = fem.Function(compat.function_space(square, "Lagrange", 2))
+    compat.interpolate_expression(f, x[0] * x[1])
+    assert fem.assemble_scalar(fem.form(f * ufl.dx)) == pytest.approx(0.25, rel=1e-12)
