@@ -216,8 +216,10 @@ class StaticSolid:
         dofs = fem.locate_dofs_topological((self.V.sub(component), Vi), fdim, facets)
         return fem.dirichletbc(g, dofs, self.V.sub(component))
 
-    def solve(self, residual, bcs, options: NewtonOptions, check=True):
-        """Newton from the current u; a failed solve leaves u as it was (never NaN)."""
+    def solve(self, residual, bcs, options: NewtonOptions):
+        """Newton from the current u; a failed solve leaves u as it was (never NaN).
+
+        Returns (Newton result, solid health, the health check's message or None)."""
         start = self.u.x.array.copy()
         solver = NewtonSolver(residual, self.u, bcs, options=options)
         result = solver.solve()
@@ -225,9 +227,22 @@ class StaticSolid:
             result.converged = False
             self.u.x.array[:] = start
         health = solid_health(self.u, self.material)
-        if check and result.converged:
-            health.check()
-        return result, health
+        error = None
+        if result.converged:
+            try:
+                health.check()
+            except SolidBreakdown as err:
+                error = str(err)
+        return result, health, error
+
+
+def _everywhere(x):
+    return np.full(x.shape[1], True)
+
+
+def _affine(G):
+    """x ↦ G x (2D), for interpolation."""
+    return lambda x: np.vstack([G[0, 0] * x[0] + G[0, 1] * x[1], G[1, 0] * x[0] + G[1, 1] * x[1]])
 
 
 def uniaxial_semi_analytic(lam, kappa, mu, fibers, d=2):
@@ -267,10 +282,9 @@ def uniaxial_fe(lam, kappa, mu, fibers, n=2, degree=1):
     F, P = uniaxial_semi_analytic(lam, kappa, mu, fibers)
     m = dmesh.create_unit_square(MPI.COMM_SELF, n, n, dmesh.CellType.triangle)
     prob = StaticSolid(m, degree, _material(kappa, mu, fibers))
-    G = F - np.eye(2)
-    exact = lambda x: np.vstack([G[0, 0] * x[0] + G[0, 1] * x[1], G[1, 0] * x[0] + G[1, 1] * x[1]])  # noqa: E731
-    bc = prob.bc(lambda x: np.full(x.shape[1], True), exact)
-    result, _ = prob.solve(prob.residual(), [bc], NewtonOptions(**TIGHT, prefix="uni_"))
+    exact = _affine(F - np.eye(2))
+    bc = prob.bc(_everywhere, exact)
+    result, _, _ = prob.solve(prob.residual(), [bc], NewtonOptions(**TIGHT, prefix="uni_"))
     if not result.converged:
         raise RuntimeError(f"uniaxial FE solve: {result.reason}")
     u_ex = fem.Function(prob.V)
@@ -302,10 +316,10 @@ def manufactured_error(n: int, degree: int, comm=MPI.COMM_SELF) -> float:
     ex = fem.Function(prob.V)
     compat.interpolate_expression(ex, u_exact)
     fdim = 1
-    facets = dmesh.locate_entities_boundary(m, fdim, lambda x: np.full(x.shape[1], True))
+    facets = dmesh.locate_entities_boundary(m, fdim, _everywhere)
     bc = fem.dirichletbc(ex, fem.locate_dofs_topological(prob.V, fdim, facets))
     prob.u.x.array[:] = ex.x.array  # start near the answer: this checks the discretisation
-    result, _ = prob.solve(prob.residual(f, quadrature_degree=2 * degree + 6), [bc],
+    result, _, _ = prob.solve(prob.residual(f, quadrature_degree=2 * degree + 6), [bc],
                            NewtonOptions(**TIGHT, prefix="mms_"))
     if not result.converged:
         raise RuntimeError(f"manufactured solve: {result.reason}")
@@ -324,7 +338,7 @@ def uniaxial_fe_lateral_free(lam, kappa, mu, fibers, n=4, degree=1):
     bcs = [prob.bc(lambda x: np.isclose(x[0], 0.0), lambda x: np.zeros(x.shape[1]), 0),
            prob.bc(lambda x: np.isclose(x[1], 0.0), lambda x: np.zeros(x.shape[1]), 1),
            prob.bc(lambda x: np.isclose(x[0], 1.0), lambda x: np.full(x.shape[1], lam - 1), 0)]
-    result, _ = prob.solve(prob.residual(), bcs, NewtonOptions(**TIGHT, prefix="unilat_"))
+    result, _, _ = prob.solve(prob.residual(), bcs, NewtonOptions(**TIGHT, prefix="unilat_"))
     if not result.converged:
         raise RuntimeError(f"uniaxial FE solve: {result.reason}")
     right = dmesh.locate_entities_boundary(m, 1, lambda x: np.isclose(x[0], 1.0))
@@ -405,14 +419,8 @@ def ridge_load(nu=0.25, degree=2, n=16, k1=0.0, k2=1.0, beta_deg=30.0, delta=0.0
     t = ufl.as_vector([0.0, load / (width * math.sqrt(math.pi)) * ufl.exp(-((x[0] - 0.5) / width) ** 2)])
     residual = prob.residual(traction=t, ds=ufl.Measure("ds", domain=m, subdomain_data=tags)(1),
                              quadrature_degree=2 * degree + 2)
-    result, health = prob.solve(residual, [bc], NewtonOptions(**TIGHT, max_it=max_it,
-                                                              prefix="ridge_"), check=False)
-    error = None
-    if result.converged:
-        try:
-            health.check()
-        except SolidBreakdown as err:
-            error = str(err)
+    result, health, error = prob.solve(residual, [bc], NewtonOptions(**TIGHT, max_it=max_it,
+                                                                     prefix="ridge_"))
     top_dof = np.flatnonzero(np.isclose(prob.V.tabulate_dof_coordinates()[:, 0], 0.5)
                              & np.isclose(prob.V.tabulate_dof_coordinates()[:, 1], 1.0))
     uy = float(prob.u.x.array[2 * top_dof[0] + 1]) if top_dof.size else float("nan")
@@ -424,17 +432,8 @@ def homogeneous_deformation(F, kappa=5.0 / 3.0, mu=1.0, fibers=(), n=2):
     m = dmesh.create_unit_square(MPI.COMM_SELF, n, n)
     prob = StaticSolid(m, 1, _material(kappa, mu, fibers))
     G = np.asarray(F) - np.eye(2)
-    bc = prob.bc(lambda x: np.full(x.shape[1], True),
-                 lambda x: np.vstack([G[0, 0] * x[0] + G[0, 1] * x[1], G[1, 0] * x[0] + G[1, 1] * x[1]]))
-    result, health = prob.solve(prob.residual(), [bc], NewtonOptions(**TIGHT, max_it=50,
-                                                                     prefix="homog_"), check=False)
-    error = None
-    if result.converged:
-        try:
-            health.check()
-        except SolidBreakdown as err:
-            error = str(err)
-    return result, health, error
+    bc = prob.bc(_everywhere, _affine(G))
+    return prob.solve(prob.residual(), [bc], NewtonOptions(**TIGHT, max_it=50, prefix="homog_"))
 
 
 def stiff_cases() -> list[dict]:
