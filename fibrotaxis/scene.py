@@ -158,6 +158,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "theta0_deg": Key(_FLOAT, None, _open(0.0, 180.0),
                           "initial cap angle [deg] (default: wetting.theta_deg)"),
         "x0": Key(_FLOAT, _REQUIRED, None, "x of the cap's centre [m]"),
+        "y0": Key(_FLOAT, None, _positive,
+                  "a free droplet: height of its centre above the surface [m] (default: a cap)"),
         "path": Key(list, None, _each(_non_negative, (2,)),
                     "x range [m] the droplet may travel, refined (default: the cap itself)"),
     },
@@ -186,6 +188,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "t_end": Key(_FLOAT, _REQUIRED, _positive, "end time [s]"),
         "rho_inf": Key(_FLOAT, 0.5, _closed(0.0, 1.0), "generalized-alpha spectral radius"),
         "quadrature_degree": Key(int, 4, _positive, "quadrature degree of every form"),
+        "capillary_force": Key(str, "korteweg", _choice("korteweg", "potential"),
+                               "surface tension as the paper's Korteweg stress, or as c grad(mu)"),
     },
     "outputs": {
         "every": Key(int, 10, _positive, "write fields every n accepted steps"),
@@ -437,10 +441,18 @@ def _check_consistency(s: dict) -> None:
 
     if "droplet" in s:
         d = s["droplet"]
-        if d["theta0_deg"] is None:
-            d["theta0_deg"] = s["wetting"]["theta_deg"] if "wetting" in s else 90.0
         base = geo["solid_thickness"] or 0.0
-        x_lo, x_hi, top = cap_extent(d["R"], d["theta0_deg"], d["x0"], base)
+        if d["y0"] is not None:
+            if d["theta0_deg"] is not None:
+                _fail("'droplet': give theta0_deg (a cap on the surface) or y0 (a free droplet), not both")
+            if d["y0"] - d["R"] - eps < 0:
+                _fail(f"'droplet.y0' = {d['y0']:g}: a free droplet of radius {d['R']:g} must clear "
+                      f"the surface by eps = {eps:g}")
+            x_lo, x_hi, top = d["x0"] - d["R"], d["x0"] + d["R"], base + d["y0"] + d["R"]
+        else:
+            if d["theta0_deg"] is None:
+                d["theta0_deg"] = s["wetting"]["theta_deg"] if "wetting" in s else 90.0
+            x_lo, x_hi, top = cap_extent(d["R"], d["theta0_deg"], d["x0"], base)
         if x_lo - eps < 0 or x_hi + eps > Lx:
             _fail(f"'droplet': the cap (x0 = {d['x0']:g}, R = {d['R']:g}, theta0 = "
                   f"{d['theta0_deg']:g} deg) spans x in [{x_lo:g}, {x_hi:g}]; with eps it must fit "

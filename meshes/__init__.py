@@ -54,12 +54,13 @@ def spec_from_scene(scene, length_unit: float):
     caps, regions = (), ()
     if "droplet" in scene:
         d = scene["droplet"]
-        R, th = d["R"] * s, math.radians(d["theta0_deg"])
-        centre = (d["x0"] * s, t - R * math.cos(th)) + ((box[2] / 2,) if len(box) == 3 else ())
+        R = d["R"] * s
+        y_c = t + d["y0"] * s if d["y0"] is not None else t - R * math.cos(math.radians(d["theta0_deg"]))
+        centre = (d["x0"] * s, y_c) + ((box[2] / 2,) if len(box) == 3 else ())
         caps = (Cap(centre, R),)
         if d["path"] is not None:
             a, b = (x * s for x in d["path"])
-            top = t + R * (1 - math.cos(th)) + band
+            top = y_c + R + band
             lo, hi = (a, t - band), (b, top)
             if len(box) == 3:  # the cap's z extent
                 lo, hi = lo + (centre[2] - R - band,), hi + (centre[2] + R + band,)

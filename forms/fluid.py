@@ -1,0 +1,44 @@
+"""Incompressible Navier–Stokes in ALE form (paper Eqs. nsch_ale, weak form B^f), dimensionless.
+
+    ∇ₓ·v = 0
+    ∂t v|_X + (∇ₓv)(v − w) = ∇ₓ·σ,      σ = −p I + 2 η* ∇ₓˢv [+ σ_K]
+
+with one density (1 in these units), η* the dimensionless viscosity (Oh² G(c) for the
+two-phase mixture) and σ_K an extra stress (the Korteweg stress of the phase field). Written on
+the reference mesh through an :class:`~fibrotaxis.forms.kinematics.ALEMap`.
+"""
+
+from __future__ import annotations
+
+import ufl
+
+
+def mixture_viscosity(c, Oh2, eta_hat):
+    """η* = Oh² G(c), G(c) = c + (1 − c)/η̂, with c clamped to [0, 1]: phase-field undershoots
+    of −1/(η̂ − 1) (−1.3e-5 for glycerol in air) would otherwise make the air's viscosity
+    negative."""
+    c01 = ufl.max_value(ufl.min_value(c, 1.0), 0.0)
+    return Oh2 * (c01 + (1 - c01) / eta_hat)
+
+
+def incompressibility(v, q, ale, dx):
+    """∫ q ∇ₓ·v dx."""
+    return q * ale.div(v) * ale.weight * dx
+
+
+def cauchy_stress(v, p, viscosity, ale, extra=None):
+    """σ = −p I + 2 η* ∇ₓˢv (+ extra)."""
+    d = len(v)
+    sigma = -p * ufl.Identity(d) + 2 * viscosity * ufl.sym(ale.grad(v))
+    return sigma if extra is None else sigma + extra
+
+
+def momentum(v, v_dot, p, phi, sigma, viscosity, ale, dx):
+    """∫ [∂t v + (∇ₓv)(v − w)]·φ + σ : ∇ₓφ dx (+ the hoop term (−p + 2η* v_r/r) φ_r/r when
+    axisymmetric)."""
+    inertia = ufl.inner(v_dot + ale.grad(v) * (v - ale.w), phi)     # ∂t v|_X + (∇ₓv)(v − w)
+    stress = ufl.inner(sigma, ale.grad(phi))                         # σ : ∇ₓφ
+    if ale.radius is not None:
+        r = ale.radius
+        stress += (-p + 2 * viscosity * v[1] / r) * phi[1] / r      # σ_θθ φ_r / r
+    return (inertia + stress) * ale.weight * dx

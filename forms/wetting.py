@@ -1,0 +1,39 @@
+"""Wetting on solid walls: the weak boundary term of the μ equation (paper Appendix).
+
+The wall energy γ_w(c) = −cos θ (3c² − 2c³) (units γ) gives the natural condition
+∇c·n = (4/Cn) c(1 − c) cos θ (n out of the fluid, into the solid), i.e. in the μ equation
+
+    + ∫_Γ 6 cos θ c (1 − c) s |F t| dS                      ("variational", default)
+    + ∫_Γ (3/2) Cn |∇ₓc|_δ cos θ s |F t| dS                 ("gradient": the paper's |∇c| cos θ)
+
+(the two agree on the equilibrium profile, where |∇c| = (4/Cn) c(1 − c)). The dynamic condition
+of the capillary-tube validation adds −D_w* (∂t c + v·∇ₓc) to ∇c·n, D_w* = D_w/η₁, which
+dissipates (3/2) Cn D_w* ∫_Γ (∂t c)² on a wall at rest. On a moving wall the factor |F t| (the
+surface stretch, 2D) maps the reference length to the deformed one; 1 on a rigid wall.
+"""
+
+from __future__ import annotations
+
+import ufl
+
+
+def wall_energy(c, cos_theta):
+    """γ_w(c) + const = −cos θ (3c² − 2c³)."""
+    return -cos_theta * (3 * c**2 - 2 * c**3)
+
+
+def wetting(c, s, cos_theta, Cn, ds, stretch=1.0, form="variational", c_dot=None, v=None,
+            wall_mobility=None, ale=None, regularisation=1e-8):
+    """The wall term of the μ equation (added to forms.phasefield.chemical_potential)."""
+    if form == "variational":
+        flux = 4.0 / Cn * c * (1 - c) * cos_theta              # ∇c·n of the wall energy
+    elif form == "gradient":
+        g = ale.grad(c)
+        flux = ufl.sqrt(ufl.inner(g, g) + regularisation**2) * cos_theta  # |∇c| cos θ (smooth at 0)
+    else:
+        raise ValueError(f"unknown wetting form {form!r}")
+    if wall_mobility is not None:
+        transport = c_dot + ufl.inner(v, ale.grad(c))
+        flux = flux - wall_mobility * transport                # dynamic: −D_w (∂t c + v·∇c)
+    weight = 1.0 if ale is None or ale.radius is None else ale.radius
+    return 1.5 * Cn * flux * s * stretch * weight * ds
