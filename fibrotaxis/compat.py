@@ -124,3 +124,11 @@ def interpolate_expression(f, expr) -> None:
     """f ← interpolant of the UFL expression `expr` at f's interpolation points."""
     points = f.function_space.element.interpolation_points
     f.interpolate(dolfinx.fem.Expression(expr, points() if callable(points) else points))
+
+
+def cell_dofs(V, n_cells: int):
+    """(n_cells, dofs per cell) array of a scalar space's cell dofs."""
+    dm = V.dofmap
+    if _OLD:
+        return dm.list.array.reshape(-1, dm.dof_layout.num_dofs)[:n_cells]
+    return dm.list[:n_cells]

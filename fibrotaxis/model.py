@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import ufl
-from dolfinx import fem, mesh as dmesh
+import dolfinx.fem.petsc  # noqa: F401
+from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
@@ -81,6 +82,7 @@ class FluidModel:
                                    options=options or NewtonOptions(),
                                    form_compiler={"quadrature_degree": q}, jit={"timeout": 120})
         self._index = {f.name: i for i, f in enumerate(self.fields)}
+        self._collapsed = {}
 
     # --- parameters ------------------------------------------------------------------------------
     def _constants(self) -> dict:
@@ -182,7 +184,24 @@ class FluidModel:
             c0 = fem.Function(Vc)
             c0.interpolate(lambda x: interface_profile(self.signed_distance(x), self.dimless.Cn))
             self.ga.y_n.x.array[dofs] = c0.x.array
+            _, mu_dofs = self.W.sub(self._index["mu"]).collapse()
+            self.ga.y_n.x.array[mu_dofs] = self._chemical_potential_of(c0).x.array
         self.ga.restore()
+
+    def _chemical_potential_of(self, c0) -> fem.Function:
+        """μ consistent with c0 (the L2 solution of the μ equation, wall term included): the
+        first Newton solve then starts from a balanced state instead of μ = 0."""
+        Vm, _ = self.W.sub(self._index["mu"]).collapse()
+        mu, s = ufl.TrialFunction(Vm), ufl.TestFunction(Vm)
+        k = self.constants
+        F = phasefield.chemical_potential(c0, mu, s, self.ale, k["Cn"], self.dx)
+        if self.scene.uses("wetting"):  # the static wall term (the dynamic one starts at rest)
+            F += wetting.wetting(c0, s, k["cos_theta"], k["Cn"], self.ds(T.SURFACE),
+                                 form=self.scene["wetting"]["form"], ale=self.ale)
+        problem = fem.petsc.LinearProblem(ufl.lhs(F), ufl.rhs(F), petsc_options={
+            "ksp_type": "preonly", "pc_type": "lu"}, **compat.jit_kwargs(
+                {"quadrature_degree": self.scene["numerics"]["quadrature_degree"]}))
+        return problem.solve()
 
     def signed_distance(self, x):
         """Signed distance to the initial liquid region (positive in the liquid), lengths in R."""
@@ -196,6 +215,21 @@ class FluidModel:
 
     def step(self):
         return self.ga.step(self.solver)
+
+    def field(self, name: str) -> fem.Function:
+        """A copy of one field of the last accepted state, on its own (collapsed) space."""
+        if name not in self._collapsed:
+            self._collapsed[name] = self.W.sub(self._index[name]).collapse()
+        V, dofs = self._collapsed[name]
+        f = fem.Function(V, name=name)
+        f.x.array[:] = self.ga.y_n.x.array[dofs]
+        return f
+
+    def boundary_dofs(self, name: str, tag: int) -> np.ndarray:
+        """Dofs of a field's collapsed space on the facets of a tag."""
+        V, _ = self.W.sub(self._index[name]).collapse()
+        facets = self.md.facet_tags.indices[self.md.facet_tags.values == tag]
+        return fem.locate_dofs_topological(V, self.mesh.topology.dim - 1, facets)
 
     # --- diagnostics (read only) -----------------------------------------------------------------
     def integral(self, expr, measure=None) -> float:
@@ -223,10 +257,18 @@ class FluidModel:
         out["total"] = sum(out.values())
         return out
 
-    def max_speed(self) -> float:
-        """max |v| at the velocity nodes."""
-        V, dofs = self.W.sub(0).collapse()
-        values = self.ga.y_n.x.array[dofs].reshape(-1, self.mesh.geometry.dim)
-        n = V.dofmap.index_map.size_local
-        local = np.linalg.norm(values[:n], axis=1).max() if n else 0.0
+    def max_speed(self, where: str = "all") -> float:
+        """max |v| at the velocity nodes: everywhere, or where c > 1/2 ("liquid") or c < 1/2
+        ("air")."""
+        v = self.field("v")
+        d = self.mesh.geometry.dim
+        n = v.function_space.dofmap.index_map.size_local
+        speed = np.linalg.norm(v.x.array.reshape(-1, d)[:n], axis=1)
+        if where != "all":
+            P2 = compat.function_space(self.mesh, "Lagrange", 2)
+            c2 = fem.Function(P2)
+            c2.interpolate(self.field("c"))  # P1 ⊂ P2: exact at the velocity nodes
+            liquid = c2.x.array[:n] > 0.5
+            speed = speed[liquid if where == "liquid" else ~liquid]
+        local = speed.max() if speed.size else 0.0
         return self.mesh.comm.allreduce(local, op=MPI.MAX)

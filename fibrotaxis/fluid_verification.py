@@ -1,0 +1,157 @@
+"""Fluid verification problems on rigid walls, shared by tests/test_fluid.py (which asserts) and
+scripts/verify_fluid.py (which prints): the Laplace pressure of a free droplet, the relaxation of
+a sessile droplet to its contact angle, a flat interface at rest, the capillary tube."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import ufl
+from mpi4py import MPI
+
+from . import diagnostics as D
+from . import meshes, scene as sc
+from .meshes import tags as T
+from .model import FluidModel
+from .parameters import dimensionless
+from .stepping import march
+
+#: a cheap glycerol-air set-up (R = 160 µm): a mobility giving Pe ≈ 9 relaxes contact lines in a
+#: few time units (the equilibrium does not depend on Pe)
+FAST = {"numerics.M": 2e-9, "numerics.dt": 5e-3}
+
+
+def build(name: str, overrides: dict, options=None) -> FluidModel:
+    s = sc.load(name, overrides)
+    d = dimensionless(s)
+    return FluidModel(s, meshes.from_scene(s, d.length), d, options)
+
+
+@dataclass
+class Run:
+    model: FluidModel
+    mass0: float
+    energies: list = field(default_factory=list)
+    report: object = None
+
+    @property
+    def mass_drift(self) -> float:
+        return abs(self.model.mass() - self.mass0) / self.mass0
+
+    @property
+    def energy_increase(self) -> float:
+        """Largest step-to-step rise of the total energy, relative to the initial energy."""
+        e = np.array(self.energies)
+        return float(max(np.diff(e).max(), 0.0) / abs(e[0]))
+
+
+def run(model: FluidModel, t_end: float) -> Run:
+    """From the scene's initial state to t_end (dimensionless), recording mass and energy."""
+    model.set_initial_state()
+    out = Run(model, model.mass(), [model.energy()["total"]])
+    out.report = march(model, t_end, model.dimless.scaled["dt"],
+                       on_step=lambda m, r: out.energies.append(m.energy()["total"]))
+    return out
+
+
+def free_droplet(resolution="coarse", eps=40e-6, capillary_force="korteweg", t_end=8.0) -> Run:
+    """A circular droplet (R = 160 µm) away from every wall, no wetting block."""
+    overrides = dict(FAST, **{
+        "scene.physics": ["navier_stokes", "cahn_hilliard"], "droplet.y0": 220e-6,
+        "geometry.box": [640e-6, 440e-6], "droplet.x0": 320e-6, "numerics.eps": eps,
+        "numerics.resolution": resolution, "numerics.capillary_force": capillary_force})
+    data = sc.apply_overrides(sc._read("rigid_droplet")[0], overrides)
+    data.pop("wetting")
+    s = sc.Scene(sc.validate(data), "free_droplet")
+    d = dimensionless(s)
+    return run(FluidModel(s, meshes.from_scene(s, d.length), d), t_end)
+
+
+def laplace_pressure(r: Run) -> float:
+    """(p inside − p outside) / (γ/R): p averaged over r < R/2 and over the box's corners
+    (more than R + 3 eps from the centre). 1 for a sharp interface."""
+    m = r.model
+    (cap,) = m.md.spec.caps
+    x = ufl.SpatialCoordinate(m.mesh)
+    dist = ufl.sqrt((x[0] - cap.centre[0]) ** 2 + (x[1] - cap.centre[1]) ** 2)
+    p = ufl.split(m.ga.y_n)[1]
+    inside = ufl.conditional(ufl.lt(dist, 0.5 * cap.radius), 1.0, 0.0)
+    outside = ufl.conditional(ufl.gt(dist, cap.radius + 3 * m.dimless.Cn), 1.0, 0.0)
+    mean = lambda w: m.integral(p * w) / m.integral(w)  # noqa: E731
+    return (mean(inside) - mean(outside)) / m.dimless.Oh**2
+
+
+def sessile_angle(theta_deg, resolution="coarse", eps=20e-6, theta0_deg=90.0, t_end=6.0,
+                  capillary_force="korteweg") -> tuple[float, Run]:
+    """A cap started at theta0 on a rigid wall relaxes; its angle (circle fit above y = eps)."""
+    model = build("rigid_droplet", dict(FAST, **{
+        "wetting.theta_deg": theta_deg, "droplet.theta0_deg": theta0_deg, "numerics.eps": eps,
+        "numerics.resolution": resolution, "numerics.capillary_force": capillary_force}))
+    r = run(model, t_end)
+    return contact_angle(model), r
+
+
+def contact_angle(model: FluidModel) -> float:
+    points = D.level_set_points(model.field("c"))
+    return D.contact_angle(points, 0.0, model.dimless.Cn)[0]
+
+
+def flat_interface(resolution="coarse", t_end=5.0, capillary_force="potential") -> Run:
+    """Liquid below y = 1.25 R, air above, 90° walls (no wetting block), a uniform mesh: an
+    exact steady state of the continuous problem."""
+    overrides = dict(FAST, **{"scene.physics": ["navier_stokes", "cahn_hilliard"],
+                              "numerics.eps": 40e-6, "numerics.resolution": resolution,
+                              "numerics.capillary_force": capillary_force})
+    data = sc.apply_overrides(sc._read("rigid_droplet")[0], overrides)
+    data.pop("wetting")
+    s = sc.Scene(sc.validate(data), "flat_interface")
+    d = dimensionless(s)
+    spec = meshes.spec_from_scene(s, d.length)
+    md = meshes.MeshData(*meshes.layer.build(
+        meshes.LayerSpec(box=spec.box, solid_thickness=0.0, h_interface=spec.h_interface,
+                         h_far=spec.h_interface, band=spec.band, transition=spec.transition),
+        MPI.COMM_WORLD), spec)
+    model = FluidModel(s, md, d)
+    model.signed_distance = lambda x: 1.25 - x[1]
+    return run(model, t_end)
+
+
+@dataclass
+class TubeResult:
+    Ca: float
+    Ca_cl: float
+    Ca_tip: float
+    times: np.ndarray
+    contact_line: np.ndarray
+    tip: np.ndarray
+    profile: np.ndarray      # final c = 1/2 contour points (x, r), lengths in R_c
+    steps: int
+    newton: int
+
+
+def capillary_tube(Ca: float, t_end=None, dt=8e-3, resolution="coarse") -> TubeResult:
+    """Air displacing glycerol (paper's Appendix set-up): Ca_cl and Ca_tip are the slopes of the
+    contact line's (wall) and the tip's (axis) positions against time, in units γ/η₁ (so they
+    are capillary numbers directly), fitted over the second half of the run."""
+    model = build("capillary_tube", {"inflow.Ca": Ca, "numerics.dt": dt,
+                                      "numerics.resolution": resolution})
+    wall = model.boundary_dofs("c", T.SURFACE)
+    axis = model.boundary_dofs("c", T.AXIS)
+    history = []
+
+    def record(m, result):
+        c = m.field("c")
+        history.append((m.ga.t, D.crossings_along(c, wall)[0], D.crossings_along(c, axis)[0]))
+
+    # long enough for the meniscus to travel ~0.8 R_c at the inflow speed Ca
+    t_end = t_end if t_end is not None else 0.8 / Ca
+    model.set_initial_state()
+    report = march(model, t_end, model.dimless.scaled["dt"], on_step=record)
+    h = np.array(history)
+    late = h[:, 0] >= h[-1, 0] / 2
+    slope = lambda col: float(np.polyfit(h[late, 0], h[late, col], 1)[0])  # noqa: E731
+    return TubeResult(Ca=Ca, Ca_cl=slope(1), Ca_tip=slope(2), times=h[:, 0],
+                      contact_line=h[:, 1], tip=h[:, 2],
+                      profile=D.level_set_points(model.field("c")), steps=report.steps,
+                      newton=report.newton_iterations)
