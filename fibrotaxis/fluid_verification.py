@@ -55,17 +55,22 @@ def run(model: FluidModel, t_end: float) -> Run:
     return out
 
 
-def free_droplet(resolution="coarse", eps=40e-6, capillary_force="korteweg", t_end=8.0) -> Run:
+def _force(capillary_force):
+    return {} if capillary_force is None else {"numerics.capillary_force": capillary_force}
+
+
+def free_droplet(resolution="coarse", eps=40e-6, capillary_force="korteweg", t_end=8.0,
+                 comm=MPI.COMM_WORLD) -> Run:
     """A circular droplet (R = 160 µm) away from every wall, no wetting block."""
     overrides = dict(FAST, **{
         "scene.physics": ["navier_stokes", "cahn_hilliard"], "droplet.y0": 220e-6,
         "geometry.box": [640e-6, 440e-6], "droplet.x0": 320e-6, "numerics.eps": eps,
-        "numerics.resolution": resolution, "numerics.capillary_force": capillary_force})
+        "numerics.resolution": resolution}, **_force(capillary_force))
     data = sc.apply_overrides(sc._read("rigid_droplet")[0], overrides)
     data.pop("wetting")
     s = sc.Scene(sc.validate(data), "free_droplet")
     d = dimensionless(s)
-    return run(FluidModel(s, meshes.from_scene(s, d.length), d), t_end)
+    return run(FluidModel(s, meshes.from_scene(s, d.length, comm), d), t_end)
 
 
 def laplace_pressure(r: Run) -> float:
@@ -83,11 +88,11 @@ def laplace_pressure(r: Run) -> float:
 
 
 def sessile_angle(theta_deg, resolution="coarse", eps=20e-6, theta0_deg=90.0, t_end=6.0,
-                  capillary_force="korteweg") -> tuple[float, Run]:
+                  capillary_force=None) -> tuple[float, Run]:
     """A cap started at theta0 on a rigid wall relaxes; its angle (circle fit above y = eps)."""
     model = build("rigid_droplet", dict(FAST, **{
         "wetting.theta_deg": theta_deg, "droplet.theta0_deg": theta0_deg, "numerics.eps": eps,
-        "numerics.resolution": resolution, "numerics.capillary_force": capillary_force}))
+        "numerics.resolution": resolution}, **_force(capillary_force)))
     r = run(model, t_end)
     return contact_angle(model), r
 
@@ -101,8 +106,8 @@ def flat_interface(resolution="coarse", t_end=5.0, capillary_force="potential") 
     """Liquid below y = 1.25 R, air above, 90° walls (no wetting block), a uniform mesh: an
     exact steady state of the continuous problem."""
     overrides = dict(FAST, **{"scene.physics": ["navier_stokes", "cahn_hilliard"],
-                              "numerics.eps": 40e-6, "numerics.resolution": resolution,
-                              "numerics.capillary_force": capillary_force})
+                              "numerics.eps": 40e-6, "numerics.resolution": resolution},
+                     **_force(capillary_force))
     data = sc.apply_overrides(sc._read("rigid_droplet")[0], overrides)
     data.pop("wetting")
     s = sc.Scene(sc.validate(data), "flat_interface")

@@ -1,0 +1,59 @@
+"""Capillary-tube validation (Zhao et al. 2018 as set up in the paper's Appendix): Table 1.
+
+    .venv/bin/python scripts/capillary_tube.py [--out results/capillary_tube] [--resolution coarse]
+
+For Ca in {3e-3, 6e-3, 1.2e-2}: Ca_cl (contact line on the wall) and Ca_tip (interface on the
+axis) from the slopes of their positions over the second half of the run, beside the paper's;
+the interface profiles at the end (plot), the positions against time (CSV).
+"""
+
+import argparse
+import csv
+from pathlib import Path
+
+from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
+from fibrotaxis import fluid_verification as FV
+from fibrotaxis import output, scene
+from fibrotaxis.parameters import dimensionless
+
+PAPER = {3e-3: (3.01e-3, 3.07e-3), 6e-3: (6.02e-3, 6.04e-3), 1.2e-2: (1.19e-2, 1.21e-2)}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", default="results/capillary_tube")
+    parser.add_argument("--resolution", default="coarse")
+    args = parser.parse_args()
+    s = scene.load("capillary_tube", {"numerics.resolution": args.resolution})
+    out = output.prepare(args.out, s, dimensionless(s))
+    results = []
+    output.say(f"{'Ca':>8} {'Ca_cl':>10} {'paper':>9} {'err':>7} {'Ca_tip':>10} {'paper':>9} "
+               f"{'err':>7} {'steps':>6} {'Newton':>7}")
+    for Ca, (cl, tip) in PAPER.items():
+        r = FV.capillary_tube(Ca, resolution=args.resolution)
+        results.append(r)
+        output.say(f"{Ca:8.2e} {r.Ca_cl:10.4e} {cl:9.2e} {100 * (r.Ca_cl / Ca - 1):6.2f}% "
+                   f"{r.Ca_tip:10.4e} {tip:9.2e} {100 * (r.Ca_tip / Ca - 1):6.2f}% "
+                   f"{r.steps:6d} {r.newton:7d}")
+    with open(out / "positions.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["Ca", "t", "x_contact_line", "x_tip"])
+        for r in results:
+            for row in zip(r.times, r.contact_line, r.tip):
+                w.writerow([r.Ca, *row])
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for r in results:
+        p = r.profile[r.profile[:, 1].argsort()]
+        ax.plot(p[:, 0] - r.tip[-1], p[:, 1], ".", ms=3, label=f"Ca = {r.Ca:g}")
+    ax.set_xlabel("x − x_tip  [R_c]")
+    ax.set_ylabel("r  [R_c]")
+    ax.set_title("air–glycerol interface (c = 1/2) at the end")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "profiles.png", dpi=150)
+    output.say(f"  {out / 'positions.csv'}\n  {out / 'profiles.png'}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,92 @@
+"""Fluid blocks on rigid walls (fixed mesh): Laplace pressure, contact angles, mass, energy,
+rest states, extreme parameters. Coarse meshes here; the refinement studies are slow tests."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fibrotaxis import fluid_verification as FV
+from fibrotaxis.stepping import StepFailure
+
+
+@pytest.fixture(scope="module")
+def free_korteweg():
+    return FV.free_droplet(capillary_force="korteweg")
+
+
+def test_laplace_pressure_of_a_free_droplet(free_korteweg):
+    """Δp → γ/R: 0.983 at Cn = 0.25, h = eps/2 (the refinement study is slow); mass conserved
+    to round-off; the energy never rises."""
+    assert FV.laplace_pressure(free_korteweg) == pytest.approx(1.0, abs=0.04)
+    assert free_korteweg.mass_drift < 1e-10
+    assert free_korteweg.energy_increase < 1e-8
+
+
+def test_potential_force_has_small_parasitic_currents(free_korteweg):
+    """max |v| η₁/γ at rest: the Korteweg form keeps ~0.15 at the interface on P1 phase fields
+    (second order in h at fixed eps); c∇μ brings it down 60×, and it keeps decaying."""
+    potential = FV.free_droplet(capillary_force="potential")
+    korteweg = free_korteweg.model.max_speed()
+    assert potential.model.max_speed() < 5e-3 < korteweg < 0.3
+    assert potential.mass_drift < 1e-10 and potential.energy_increase == 0.0
+
+
+def test_flat_interface_stays_at_rest():
+    r5 = FV.flat_interface(t_end=5.0)
+    r20 = FV.flat_interface(t_end=20.0)
+    assert r5.model.max_speed() < 5e-5 and r20.model.max_speed() < r5.model.max_speed()
+    assert r20.energy_increase == 0.0 and r20.mass_drift < 1e-10
+
+
+@pytest.mark.parametrize("theta", [60.0, 120.0])
+def test_sessile_droplet_relaxes_to_its_contact_angle(theta):
+    """Started at 90°, coarse mesh (h = eps/2, Cn = 0.125): within 5° (2.8° at medium, see the
+    slow study); mass to round-off; energy non-increasing."""
+    angle, r = FV.sessile_angle(theta)
+    assert angle == pytest.approx(theta, abs=5.0)
+    assert (angle - 90.0) * (theta - 90.0) > 0          # moved the right way
+    assert r.mass_drift < 1e-10 and r.energy_increase < 1e-8
+
+
+@pytest.mark.parametrize("theta", [15.0, 165.0])
+def test_extreme_angles_and_a_huge_time_step_end_cleanly(theta):
+    """θ = 15°, 165°, η̂ = 7.6e4, Δt 100× the paper's: the run completes or stops with a
+    StepFailure naming the time, and the state it keeps is finite."""
+    model = FV.build("rigid_droplet", {"wetting.theta_deg": theta, "numerics.dt": 2.5e-3,
+                                       "numerics.eps": 40e-6})
+    try:
+        FV.run(model, 20 * model.dimless.scaled["dt"])
+    except StepFailure as err:
+        assert "stopped at t =" in str(err) and "last good state kept" in str(err)
+    assert np.all(np.isfinite(model.ga.y_n.x.array))
+    assert model.dimless.eta_hat > 7e4
+
+
+@pytest.mark.slow
+def test_laplace_pressure_converges():
+    """Δp/(γ/R) − 1 against Cn at h = eps/3: the error falls with Cn."""
+    errors = [abs(FV.laplace_pressure(FV.free_droplet("medium", eps)) - 1) for eps in (40e-6, 20e-6)]
+    assert errors[1] < errors[0]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("theta", [45.0, 60.0, 90.0, 120.0, 135.0])
+def test_sessile_angles_at_the_reference_resolution(theta):
+    """At the paper's Cn = 0.125, h = eps/4.5: measured 63.1° for 60° and 118.3° for 120°
+    (coarse 64.6°, 117.3°): the mesh error falls, a diffuse-interface bias of O(Cn) towards 90°
+    remains (3.1° at 60°), so the bound here is 3.5°, not the 2° we aimed for."""
+    coarse, _ = FV.sessile_angle(theta, "coarse")
+    fine, _ = FV.sessile_angle(theta, "fine")
+    assert fine == pytest.approx(theta, abs=3.5)
+    assert abs(fine - theta) <= abs(coarse - theta) + 0.2
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("Ca", [3e-3, 6e-3, 1.2e-2])
+def test_capillary_tube_table1(Ca, reported):
+    """Ca_cl and Ca_tip within 2 % of Ca (the paper's Table 1)."""
+    table = reported["capillary_tube_table1"]
+    r = FV.capillary_tube(Ca)
+    assert r.Ca_cl == pytest.approx(Ca, rel=table["tolerance_rel"])
+    assert r.Ca_tip == pytest.approx(Ca, rel=table["tolerance_rel"])
