@@ -90,3 +90,24 @@ def test_capillary_tube_table1(Ca, reported):
     r = FV.capillary_tube(Ca)
     assert r.Ca_cl == pytest.approx(Ca, rel=table["tolerance_rel"])
     assert r.Ca_tip == pytest.approx(Ca, rel=table["tolerance_rel"])
+
+
+def test_scenes_leave_out_the_fields_they_do_not_need():
+    droplet = FV.build("rigid_droplet", {"numerics.eps": 40e-6})
+    assert [f.name for f in droplet.fields] == ["v", "p", "c", "mu"]     # no u, no solid velocity
+    data = FV.sc._read("rigid_droplet")[0]
+    data["scene"]["physics"] = ["navier_stokes"]
+    for section in ("wetting", "droplet"):
+        data.pop(section)
+    single = FV.sc.Scene(FV.sc.validate(data), "single_phase")
+    from fibrotaxis import meshes
+    from fibrotaxis.model import FluidModel
+    from fibrotaxis.parameters import dimensionless
+    d = dimensionless(single)
+    with pytest.raises(ValueError, match="solid"):
+        FluidModel(FV.sc.load("fig3"), None, d)
+    assert d.Cn is None
+    model = FluidModel(single, meshes.from_scene(single, d.length), d)
+    assert [f.name for f in model.fields] == ["v", "p"]                  # no phase field at all
+    model.set_initial_state()
+    assert model.step().converged and model.max_speed() < 1e-12        # at rest, stays at rest

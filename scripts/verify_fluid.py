@@ -1,0 +1,54 @@
+"""Fluid verification tables on rigid walls (fixed mesh).
+
+    .venv/bin/python scripts/verify_fluid.py [--quick]
+
+Laplace pressure of a free droplet against Cn and h (with the observed rate); parasitic
+currents (max |v| η₁/γ) for the Korteweg and the c∇μ forms; a flat interface at rest; sessile
+droplets started at 90° relaxing to θ ∈ {45, 60, 90, 120, 135}° at three resolutions, with the
+mass drift and the largest energy rise of each run. --quick: coarse only, two angles.
+"""
+
+import argparse
+import math
+
+from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
+from fibrotaxis import fluid_verification as FV
+from fibrotaxis.output import say
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true")
+    args = parser.parse_args()
+    resolutions = ["coarse"] if args.quick else ["coarse", "medium", "fine"]
+
+    say("Laplace pressure of a free droplet (R = 160 um), (p_in - p_out) / (gamma / R):")
+    for eps in ([40e-6] if args.quick else [40e-6, 20e-6]):
+        errors = []
+        for res in resolutions:
+            r = FV.free_droplet(res, eps)
+            dp = FV.laplace_pressure(r)
+            errors.append(abs(dp - 1))
+            say(f"  Cn = {eps / 160e-6:.4g} {res:<7} dp = {dp:.5f}  max|v| = {r.model.max_speed():.3e}"
+                f"  mass drift {r.mass_drift:.1e}")
+        if len(errors) > 1:
+            say("    observed rate in h: " + ", ".join(f"{math.log(a / b) / math.log(1.5):.2f}"
+                                                  for a, b in zip(errors, errors[1:])))
+    say("\nparasitic currents, free droplet (coarse, t = 8): max |v| eta1/gamma")
+    for form in ("korteweg", "potential"):
+        r = FV.free_droplet(capillary_force=form)
+        say(f"  {form:<10} all {r.model.max_speed():.3e}  liquid {r.model.max_speed('liquid'):.3e}"
+            f"  energy rise {r.energy_increase:.1e}")
+    say("\nflat interface (potential form): max |v| at t = 5, 20")
+    say("  " + ", ".join(f"{FV.flat_interface(t_end=t).model.max_speed():.3e}" for t in (5.0, 20.0)))
+    say("\nsessile droplet started at 90 deg (Cn = 0.125), measured angle:")
+    for theta in ([60.0, 120.0] if args.quick else [45.0, 60.0, 90.0, 120.0, 135.0]):
+        cells = []
+        for res in resolutions:
+            angle, r = FV.sessile_angle(theta, res)
+            cells.append(f"{res} {angle:7.2f} (mass {r.mass_drift:.0e}, dE+ {r.energy_increase:.0e})")
+        say(f"  theta = {theta:5.1f}: " + "; ".join(cells))
+
+
+if __name__ == "__main__":
+    main()
