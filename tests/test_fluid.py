@@ -33,9 +33,11 @@ def test_potential_force_has_small_parasitic_currents(free_korteweg):
 
 
 def test_flat_interface_stays_at_rest():
+    """c∇μ form: the transient of the discrete profile's relaxation (1.5e-5 at t = 5 on gmsh
+    4.8's mesh, 8e-5 on 4.13's) decays; the Korteweg form keeps 0.13 here."""
     r5 = FV.flat_interface(t_end=5.0)
     r20 = FV.flat_interface(t_end=20.0)
-    assert r5.model.max_speed() < 5e-5 and r20.model.max_speed() < r5.model.max_speed()
+    assert r5.model.max_speed() < 2e-4 and r20.model.max_speed() < 0.6 * r5.model.max_speed()
     assert r20.energy_increase == 0.0 and r20.mass_drift < 1e-10
 
 
