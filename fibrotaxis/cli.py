@@ -3,6 +3,7 @@
     fibrotaxis scenes                              list the built-in scenes
     fibrotaxis params SCENE [--set k=v ...] [--json]
     fibrotaxis mesh SCENE --out DIR [--set k=v ...] [--resolution coarse|medium|fine]
+    fibrotaxis run SCENE [--set k=v ...] [--out DIR] [--t-end SECONDS] [--resolution ...]
 
 SCENE is a built-in name or a path to a TOML file. A scene that cannot be run is reported in one
 line on stderr with exit status 2, before any compute.
@@ -76,6 +77,23 @@ def cmd_mesh(args) -> int:
     return 0
 
 
+def cmd_run(args) -> int:
+    scene = _load(args)
+    from . import compat  # noqa: F401  (VTK before dolfinx)
+    from . import output
+    from .run import run_scene
+    out = args.out or f"results/{scene.name}"
+    summary = run_scene(scene, out, args.t_end)
+    output.say(f"scene {scene.name}: {summary['status']}; {summary['steps']} steps, "
+               f"{summary['newton_iterations']} Newton iterations, {summary['wall_s']:.0f} s wall, "
+               f"{summary['dofs']} dofs")
+    output.say(f"  droplet velocity {summary['velocity_um_per_s']:+.4g} um/s over the last half of "
+               f"{summary['t_end_s']:.4g} s; mass drift {summary['mass_drift_rel']:.2e}, largest "
+               f"energy rise {summary['energy_increase_max']:.2e}")
+    output.say(f"  {out}/summary.json, timeseries.csv, fields.xdmf, *.png")
+    return 0 if summary["status"] == "completed" else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="fibrotaxis", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -88,6 +106,11 @@ def build_parser() -> argparse.ArgumentParser:
     _scene_args(p)
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=cmd_mesh)
+    p = sub.add_parser("run", help="run a scene; write summary, time series, fields, pictures")
+    _scene_args(p)
+    p.add_argument("--out", help="output folder (default results/SCENE)")
+    p.add_argument("--t-end", type=float, help="end time [s] (default numerics.t_end)")
+    p.set_defaults(func=cmd_run)
     return parser
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,7 +15,7 @@ from fibrotaxis.forms.kinematics import deformation_gradient
 from fibrotaxis.forms.solid import EXP_MAX
 
 __all__ = ["SolidHealth", "solid_health", "SolidBreakdown", "J_MIN", "level_set_points",
-           "fit_circle", "contact_angle", "crossings_along"]
+           "fit_circle", "contact_angle", "crossings_along", "surface_profile", "apparent_angles"]
 
 #: a state with det F below this is treated as collapsed: W_vol's ln J is beyond any physical
 #: meaning and the next Newton step may cross J = 0
@@ -64,13 +65,20 @@ def solid_health(u, material) -> SolidHealth:
 
 # --- the phase field's interface ------------------------------------------------------------------
 
-def level_set_points(c, level: float = 0.5) -> np.ndarray:
+def level_set_points(c, level: float = 0.5, displacement=None) -> np.ndarray:
     """Points where a P1 field crosses `level`: on every mesh edge whose end values straddle
-    it, the linear interpolant's zero (exact for P1). Gathered on every rank, shape (n, gdim)."""
+    it, the linear interpolant's zero (exact for P1). With a P1 vector `displacement` on the same
+    dof layout, the deformed points. Gathered on every rank, shape (n, gdim)."""
     V = c.function_space
     mesh = V.mesh
     gdim = mesh.geometry.dim
     x = V.tabulate_dof_coordinates()[:, :gdim]
+    if displacement is not None:
+        n_cells = mesh.topology.index_map(mesh.topology.dim).size_local
+        if not np.array_equal(compat.cell_dofs(displacement.function_space, n_cells),
+                              compat.cell_dofs(V, n_cells)):
+            raise ValueError("the displacement must share the P1 dof layout of c")
+        x = x + displacement.x.array.reshape(-1, gdim)[: len(x)]
     values = c.x.array
     n_cells = mesh.topology.index_map(mesh.topology.dim).size_local
     cells = compat.cell_dofs(V, n_cells)
@@ -117,3 +125,43 @@ def crossings_along(c, tag_dofs: np.ndarray, axis: int = 0, level: float = 0.5) 
     s, v = data[:, 0], data[:, 1] - level
     i = np.flatnonzero(v[:-1] * v[1:] < 0)
     return list(s[i] + v[i] / (v[i] - v[i + 1]) * (s[i + 1] - s[i]))
+
+
+# --- the solid surface and the triple points (coupled runs) --------------------------------------
+
+def surface_profile(u, surface_dofs: np.ndarray, y_surface: float) -> np.ndarray:
+    """Deformed solid surface sampled at the P2 nodes of u on it: rows (X, x, y, u_y) sorted by
+    X (reference x), gathered on every rank."""
+    V = u.function_space
+    X = V.tabulate_dof_coordinates()[surface_dofs]
+    d = V.mesh.geometry.dim
+    values = u.x.array.reshape(-1, d)[surface_dofs]
+    local = np.column_stack([X[:, 0], X[:, 0] + values[:, 0], y_surface + values[:, 1], values[:, 1]])
+    rows = np.vstack(V.mesh.comm.allgather(local))
+    rows = np.unique(np.round(rows, 13), axis=0)
+    return rows[np.argsort(rows[:, 0])]
+
+
+def apparent_angles(points: np.ndarray, profile: np.ndarray, contact_x: tuple[float, float],
+                    exclude: float) -> tuple[float, float, np.ndarray, float]:
+    """Apparent contact angles (α_L, α_R) [deg] on a deformed surface.
+
+    A circle is fitted to the deformed c = 1/2 contour above the ridges (points higher than
+    `exclude` above the highest surface point between the contact lines); at each triple point
+    (deformed x of the contact line, surface height there) the angle between the circle's
+    tangent and the local surface tangent, measured through the liquid."""
+    xs, ys = profile[:, 1], profile[:, 2]
+    (xl, xr) = contact_x
+    top = ys[(xs >= xl) & (xs <= xr)].max() if np.any((xs >= xl) & (xs <= xr)) else ys.max()
+    centre, radius = fit_circle(points[points[:, 1] > top + exclude])
+    slope = np.gradient(ys, xs)
+    out = []
+    for x_cl, side in ((xl, -1.0), (xr, 1.0)):
+        y_s = np.interp(x_cl, xs, ys)
+        phi = math.atan(np.interp(x_cl, xs, slope))
+        sin_b = np.clip((y_s - centre[1]) / radius, -1.0, 1.0)
+        cos_b = side * math.sqrt(1.0 - sin_b**2)
+        tangent = np.array([-sin_b, cos_b]) * side          # along the interface, upwards
+        into_liquid = -side * np.array([math.cos(phi), math.sin(phi)])
+        out.append(math.degrees(math.acos(np.clip(tangent @ into_liquid, -1.0, 1.0))))
+    return out[0], out[1], centre, radius

@@ -13,7 +13,7 @@ from mpi4py import MPI
 from . import diagnostics as D
 from . import meshes, scene as sc
 from .meshes import tags as T
-from .model import FluidModel
+from .model import Model
 from .parameters import dimensionless
 from .stepping import march
 
@@ -22,15 +22,15 @@ from .stepping import march
 FAST = {"numerics.M": 2e-9, "numerics.dt": 5e-3}
 
 
-def build(name: str, overrides: dict, options=None) -> FluidModel:
+def build(name: str, overrides: dict, options=None) -> Model:
     s = sc.load(name, overrides)
     d = dimensionless(s)
-    return FluidModel(s, meshes.from_scene(s, d.length), d, options)
+    return Model(s, meshes.from_scene(s, d.length), d, options)
 
 
 @dataclass
 class Run:
-    model: FluidModel
+    model: Model
     mass0: float
     energies: list = field(default_factory=list)
     report: object = None
@@ -46,7 +46,7 @@ class Run:
         return float(max(np.diff(e).max(), 0.0) / abs(e[0]))
 
 
-def run(model: FluidModel, t_end: float) -> Run:
+def run(model: Model, t_end: float) -> Run:
     """From the scene's initial state to t_end (dimensionless), recording mass and energy."""
     model.set_initial_state()
     out = Run(model, model.mass(), [model.energy()["total"]])
@@ -70,7 +70,7 @@ def free_droplet(resolution="coarse", eps=40e-6, capillary_force="korteweg", t_e
     data.pop("wetting")
     s = sc.Scene(sc.validate(data), "free_droplet")
     d = dimensionless(s)
-    return run(FluidModel(s, meshes.from_scene(s, d.length, comm), d), t_end)
+    return run(Model(s, meshes.from_scene(s, d.length, comm), d), t_end)
 
 
 def laplace_pressure(r: Run) -> float:
@@ -97,7 +97,7 @@ def sessile_angle(theta_deg, resolution="coarse", eps=20e-6, theta0_deg=90.0, t_
     return contact_angle(model), r
 
 
-def contact_angle(model: FluidModel) -> float:
+def contact_angle(model: Model) -> float:
     points = D.level_set_points(model.field("c"))
     return D.contact_angle(points, 0.0, model.dimless.Cn)[0]
 
@@ -117,7 +117,7 @@ def flat_interface(resolution="coarse", t_end=5.0, capillary_force="potential") 
         meshes.LayerSpec(box=spec.box, solid_thickness=0.0, h_interface=spec.h_interface,
                          h_far=spec.h_interface, band=spec.band, transition=spec.transition),
         MPI.COMM_WORLD), spec)
-    model = FluidModel(s, md, d)
+    model = Model(s, md, d)
     model.signed_distance = lambda x: 1.25 - x[1]
     return run(model, t_end)
 

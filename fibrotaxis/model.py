@@ -17,14 +17,15 @@ from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from . import compat
+from . import compat, materials
 from .genalpha import GeneralizedAlpha
 from .solver import NewtonOptions, NewtonSolver, field_dofs
 from fibrotaxis.forms import fluid, phasefield, wetting
-from fibrotaxis.forms.kinematics import ALEMap
+from fibrotaxis.forms.kinematics import ALEMap, deformation_gradient
+from fibrotaxis.forms.solid import solid_momentum
 from fibrotaxis.meshes import tags as T
 
-__all__ = ["FluidModel", "interface_profile"]
+__all__ = ["Model", "interface_profile"]
 
 
 def interface_profile(signed_distance, Cn):
@@ -39,29 +40,45 @@ class Field:
     algebraic: bool
 
 
-class FluidModel:
-    """Navier–Stokes (+ Cahn–Hilliard + wetting) on a fixed mesh with rigid walls.
+class Model:
+    """The blocks a scene uses, on one mixed space over the whole mesh.
+
+    Rigid walls: v (P2), p (P1) [, c, μ (P1)] on the fluid. With a solid (monolithic ALE FSI):
+    also u (P2), the solid displacement in the solid cells and its harmonic extension (the mesh
+    displacement) in the fluid cells; v is one velocity over fluid and solid, continuous across
+    the interface (the kinematic condition), tested by one momentum test function (the traction
+    balance is natural); p, c, μ are pinned to 0 at the dofs inside the solid (they live on the
+    fluid and its boundary). The wetting condition acts on the deformed solid surface.
 
     Parameters
     ----------
     scene, meshdata, dimless
-        a validated scene without the solid block, its mesh (lengths in R), its numbers
+        a validated scene, its mesh (lengths in R), its numbers
     options
         Newton options (default: the paper's tolerances)
     """
 
     def __init__(self, scene, meshdata, dimless, options: NewtonOptions | None = None):
-        if scene.uses("solid"):
-            raise ValueError("FluidModel is for rigid walls; the scene has a solid block")
         self.scene, self.md, self.dimless = scene, meshdata, dimless
         mesh = meshdata.mesh
         self.mesh = mesh
         d = mesh.geometry.dim
         self.axisymmetric = scene["geometry"]["kind"] == "tube"
         self.phase_field = scene.uses("cahn_hilliard")
+        self.solid = scene.uses("solid")
+        if self.solid and not scene.uses("mesh_motion"):
+            raise ValueError("a deformable solid needs the 'mesh_motion' block")
+        if self.solid and scene.uses("wetting") and (
+                scene["wetting"]["form"] != "variational" or scene["wetting"]["D_w"] > 0):
+            raise ValueError("on a deformable solid the wetting condition is the static "
+                             "variational one (wetting.form = 'variational', D_w = 0)")
         self.fields = [Field("v", ("Lagrange", 2, (d,)), False), Field("p", ("Lagrange", 1, ()), True)]
         if self.phase_field:
             self.fields += [Field("c", ("Lagrange", 1, ()), False), Field("mu", ("Lagrange", 1, ()), True)]
+        if self.solid:
+            self.fields += [Field("u", ("Lagrange", 2, (d,)), False)]
+        self._index = {f.name: i for i, f in enumerate(self.fields)}
+        self._collapsed = {}
         self.W = compat.mixed_space(mesh, [f.element for f in self.fields])
         self.y = fem.Function(self.W, name="state")
         num = scene["numerics"]
@@ -69,20 +86,18 @@ class FluidModel:
                                    [f.algebraic for f in self.fields])
         self.constants = self._constants()
         q = num["quadrature_degree"]
-        self.dx = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": q})
-        self.ds = ufl.Measure("ds", domain=mesh, subdomain_data=meshdata.facet_tags,
-                              metadata={"quadrature_degree": q})
-        self.ale = ALEMap.fixed(mesh, self.axisymmetric)
+        meta = {"quadrature_degree": q}
+        self.dx = ufl.Measure("dx", domain=mesh, subdomain_data=meshdata.cell_tags, metadata=meta)
+        self.ds = ufl.Measure("ds", domain=mesh, subdomain_data=meshdata.facet_tags, metadata=meta)
+        self.dS = ufl.Measure("dS", domain=mesh, subdomain_data=meshdata.facet_tags, metadata=meta)
+        self.material = materials.solid_material(dimless, mesh) if self.solid else None
         self.tests = ufl.TestFunctions(self.W)
         self.residual = self.ga.residual(self._residual)
         self.bcs = self._boundary_conditions()
-        names = {str(i): f.name for i, f in enumerate(self.fields)}
-        dofs = {names[k]: v for k, v in field_dofs(self.W).items()}
+        dofs = {self.fields[int(k)].name: v for k, v in field_dofs(self.W).items()}
         self.solver = NewtonSolver(self.residual, self.y, self.bcs, fields=dofs,
                                    options=options or NewtonOptions(),
-                                   form_compiler={"quadrature_degree": q}, jit={"timeout": 120})
-        self._index = {f.name: i for i, f in enumerate(self.fields)}
-        self._collapsed = {}
+                                   form_compiler=meta, jit={"timeout": 120})
 
     # --- parameters ------------------------------------------------------------------------------
     def _constants(self) -> dict:
@@ -94,45 +109,87 @@ class FluidModel:
         if self.scene.uses("wetting"):
             out["cos_theta"] = c(math.cos(math.radians(self.scene["wetting"]["theta_deg"])))
             out["wall_mobility"] = c(s.get("wall_mobility", 0.0))
+        if self.solid:
+            out["rho_s"] = c(s["rho_s"])
+            out["mesh_extension"] = c(self.scene["numerics"]["mesh_extension"])
         return out
+
+    def ale_map(self, Y, Yd):
+        """The fluid's ALE map for the state (Y, Yd): moving with u when there is a solid."""
+        if not self.solid:
+            return ALEMap.fixed(self.mesh, self.axisymmetric)
+        i = self._index["u"]
+        return ALEMap.moving(Y[i], Yd[i])
+
+    @property
+    def dx_fluid(self):
+        return self.dx(T.FLUID)
 
     # --- the residual, block by block ------------------------------------------------------------
     def _residual(self, Y, Yd):
-        k, ale, dx = self.constants, self.ale, self.dx
+        k, dx = self.constants, self.dx_fluid
+        ale = self.ale_map(Y, Yd)
         phi, q = self.tests[0], self.tests[1]
         v, p, v_dot = Y[0], Y[1], Yd[0]
+        extra = None
         if self.phase_field:
             c, mu, c_dot = Y[2], Y[3], Yd[2]
             r, s = self.tests[2], self.tests[3]
             viscosity = fluid.mixture_viscosity(c, k["Oh2"], k["eta_hat"])
-            korteweg = self.scene["numerics"]["capillary_force"] == "korteweg"
-            extra = phasefield.korteweg_stress(c, k["Cn"], k["Oh2"], ale) if korteweg else None
+            if self.scene["numerics"]["capillary_force"] == "korteweg":
+                extra = phasefield.korteweg_stress(c, k["Cn"], k["Oh2"], ale)
         else:
-            viscosity, extra = k["Oh2"], None
+            viscosity = k["Oh2"]
+        # fluid: momentum, mass
         sigma = fluid.cauchy_stress(v, p, viscosity, ale, extra)
         F = fluid.momentum(v, v_dot, p, phi, sigma, viscosity, ale, dx)
         F += fluid.incompressibility(v, q, ale, dx)
-        if self.phase_field and extra is None:
-            F += phasefield.potential_force(c, mu, phi, k["Oh2"], ale, dx)
         if self.phase_field:
+            if extra is None:
+                F += phasefield.potential_force(c, mu, phi, k["Oh2"], ale, dx)
             open_ds = self.ds((T.INLET, T.OUTLET)) if self.axisymmetric else None
             F += phasefield.phase_transport(c, c_dot, mu, v, r, ale, k["Pe"], dx,
                                             open_ds=open_ds, n=ufl.FacetNormal(self.mesh))
             F += phasefield.chemical_potential(c, mu, s, ale, k["Cn"], dx)
             if self.scene.uses("wetting"):
-                w = self.scene["wetting"]
-                dynamic = w["D_w"] > 0
-                F += wetting.wetting(c, s, k["cos_theta"], k["Cn"], self.ds(T.SURFACE),
-                                     form=w["form"], c_dot=c_dot, v=v, ale=ale,
-                                     wall_mobility=k["wall_mobility"] if dynamic else None)
+                F += self._wetting(c, c_dot, v, s, ale, Y)
+        if self.solid:
+            i = self._index["u"]
+            u, u_dot, psi = Y[i], Yd[i], self.tests[i]
+            # solid: ρₛ ∂t v = Div P, ∂t u = v in the reference configuration
+            F += solid_momentum(u, v, u_dot, v_dot, phi, psi, self.material, k["rho_s"],
+                                self.dx(T.SOLID))
+            # mesh motion: harmonic extension of the solid's displacement into the fluid
+            F += k["mesh_extension"] * ufl.inner(ufl.grad(u), ufl.grad(psi)) * dx
         return F
 
+    def _wetting(self, c, c_dot, v, s, ale, Y):
+        """The wall term on the (deformed) solid surface: an interior facet with a solid, where
+        c, s and the surface stretch J |F⁻ᵀN| are continuous, so either side gives it."""
+        k, w = self.constants, self.scene["wetting"]
+        if not self.solid:
+            dynamic = w["D_w"] > 0
+            return wetting.wetting(c, s, k["cos_theta"], k["Cn"], self.ds(T.SURFACE), form=w["form"],
+                                   c_dot=c_dot, v=v, ale=ale,
+                                   wall_mobility=k["wall_mobility"] if dynamic else None)
+        return wetting.wetting(c("+"), s("+"), k["cos_theta"], k["Cn"], self.dS(T.SURFACE),
+                               stretch=self._surface_stretch(Y)("+"))
+
+    def _surface_stretch(self, Y):
+        """da/dA = J |F⁻ᵀ N| (Nanson) of the solid surface."""
+        N = ufl.FacetNormal(self.mesh)
+        F = deformation_gradient(Y[self._index["u"]])
+        g = ufl.inv(F).T * N
+        return ufl.det(F) * ufl.sqrt(ufl.inner(g, g))
+
     # --- boundary conditions ---------------------------------------------------------------------
-    def _velocity_bc(self, tag, value=None, component=None):
-        """v (or one component) = value (callable of x; default 0) on the facets of `tag`."""
+    def _bc(self, name, tag, value=None, component=None):
+        """Dirichlet: field `name` (or one component) = value (callable of x; default 0) on the
+        facets of `tag`."""
         fdim = self.mesh.topology.dim - 1
         facets = self.md.facet_tags.indices[self.md.facet_tags.values == tag]
-        sub = self.W.sub(0) if component is None else self.W.sub(0).sub(component)
+        sub = self.W.sub(self._index[name])
+        sub = sub if component is None else sub.sub(component)
         Vs, _ = sub.collapse()
         g = fem.Function(Vs)
         if value is not None:
@@ -141,24 +198,59 @@ class FluidModel:
         return fem.dirichletbc(g, dofs, sub)
 
     def _boundary_conditions(self):
-        b = []
         if self.axisymmetric:
             Ca = self.dimless.scaled["inflow_mean_velocity"]
-            b.append(self._velocity_bc(T.INLET, lambda x: np.vstack(
-                [2 * Ca * (1 - x[1] ** 2), np.zeros(x.shape[1])])))
-            b.append(self._velocity_bc(T.SURFACE))                      # the wall: no slip
-            b.append(self._velocity_bc(T.AXIS, component=1))            # symmetry: v_r = 0
-            b.append(self._velocity_bc(T.OUTLET, component=1))          # v_r = 0, free σ_xx
-            return b
-        bc = self.scene["boundary"]
-        b.append(self._velocity_bc(T.SURFACE))                          # rigid wall: no slip
-        b.append(self._velocity_bc(T.FLUID_TOP) if bc["top"] == "no_slip"
-                 else self._velocity_bc(T.FLUID_TOP, component=1))
-        for tag in (T.FLUID_LEFT, T.FLUID_RIGHT):
-            b.append(self._velocity_bc(tag) if bc["sides"] == "no_slip"
-                     else self._velocity_bc(tag, component=0))
-        b.append(self._pressure_gauge())                                # closed box: fix p
+            return [self._bc("v", T.INLET, lambda x: np.vstack([2 * Ca * (1 - x[1] ** 2),
+                                                                 np.zeros(x.shape[1])])),
+                    self._bc("v", T.SURFACE),                 # the wall: no slip
+                    self._bc("v", T.AXIS, component=1),       # symmetry: v_r = 0
+                    self._bc("v", T.OUTLET, component=1)]     # v_r = 0, free σ_xx
+        bc, d = self.scene["boundary"], self.mesh.geometry.dim
+        moving = ["v", "u"] if self.solid else ["v"]         # u follows v's conditions
+        b = []
+        for name in moving:
+            if bc["top"] == "no_slip":
+                b.append(self._bc(name, T.FLUID_TOP))
+            else:
+                b.append(self._bc(name, T.FLUID_TOP, component=1))
+            sides = [(T.FLUID_LEFT, 0), (T.FLUID_RIGHT, 0)]
+            if d == 3:
+                sides += [(T.FLUID_FRONT, 2), (T.FLUID_BACK, 2)]
+            for tag, axis in sides:   # slip: no normal velocity (and the mesh slides)
+                b.append(self._bc(name, tag) if bc["sides"] == "no_slip" and name == "v"
+                         else self._bc(name, tag, component=axis))
+        if not self.solid:
+            b.append(self._bc("v", T.SURFACE))                # rigid wall: no slip
+        else:
+            for name in ("v", "u"):   # solid: bottom clamped or on rollers, sides on rollers
+                if bc["bottom"] == "clamped":
+                    b.append(self._bc(name, T.SOLID_BOTTOM))
+                else:
+                    b.append(self._bc(name, T.SOLID_BOTTOM, component=1))
+                sides = [(T.SOLID_LEFT, 0), (T.SOLID_RIGHT, 0)]
+                if d == 3:
+                    sides += [(T.SOLID_FRONT, 2), (T.SOLID_BACK, 2)]
+                for tag, axis in sides:
+                    b.append(self._bc(name, tag, component=axis))
+            b += self._pin_fluid_fields_in_the_solid()
+        b.append(self._pressure_gauge())                      # closed box: fix p
         return b
+
+    def _pin_fluid_fields_in_the_solid(self):
+        """p, c, μ = 0 at the dofs of solid cells that are not on the interface."""
+        tdim = self.mesh.topology.dim
+        ct, ft = self.md.cell_tags, self.md.facet_tags
+        solid_cells = ct.indices[ct.values == T.SOLID]
+        interface = ft.indices[ft.values == T.SURFACE]
+        out = []
+        for name in ("p", "c", "mu") if self.phase_field else ("p",):
+            sub = self.W.sub(self._index[name])
+            Vs, _ = sub.collapse()
+            inside = fem.locate_dofs_topological((sub, Vs), tdim, solid_cells)
+            on_surface = fem.locate_dofs_topological((sub, Vs), tdim - 1, interface)
+            keep = ~np.isin(inside[1], on_surface[1])
+            out.append(fem.dirichletbc(fem.Function(Vs), [inside[0][keep], inside[1][keep]], sub))
+        return out
 
     def _pressure_gauge(self):
         """p = 0 at the box's top-right corner (the pressure of a closed box is free)."""
@@ -170,13 +262,10 @@ class FluidModel:
         return fem.dirichletbc(fem.Function(Q), dofs, sub)
 
     # --- state -----------------------------------------------------------------------------------
-    def sub(self, name: str, which="y_n"):
-        """A component of the state (y_n: last accepted; y: the current iterate)."""
-        return getattr(self.ga, which).sub(self._index[name])
-
     def set_initial_state(self) -> None:
-        """v = 0; c the equilibrium profile around the droplet (a cap on the wall, or a free
-        circle) or the tube's flat interface; p, μ are found by the first solve; rates zero."""
+        """At rest (v = 0, u = 0, zero rates); c the equilibrium profile around the droplet (a
+        cap on the undeformed surface, or a free circle) or the tube's flat interface; μ
+        consistent with c; p is found by the first solve."""
         self.ga.y_n.x.array[:] = 0.0
         self.ga.ydot_n.x.array[:] = 0.0
         if self.phase_field:
@@ -189,18 +278,24 @@ class FluidModel:
         self.ga.restore()
 
     def _chemical_potential_of(self, c0) -> fem.Function:
-        """μ consistent with c0 (the L2 solution of the μ equation, wall term included): the
-        first Newton solve then starts from a balanced state instead of μ = 0."""
+        """μ consistent with c0 on the fluid (the L2 solution of the μ equation, static wall
+        term included, mesh at rest): the first Newton solve then starts from a balanced state
+        instead of μ = 0 (3 iterations instead of 36 for a cap 30° off equilibrium)."""
         Vm, _ = self.W.sub(self._index["mu"]).collapse()
         mu, s = ufl.TrialFunction(Vm), ufl.TestFunction(Vm)
         k = self.constants
-        F = phasefield.chemical_potential(c0, mu, s, self.ale, k["Cn"], self.dx)
-        if self.scene.uses("wetting"):  # the static wall term (the dynamic one starts at rest)
-            F += wetting.wetting(c0, s, k["cos_theta"], k["Cn"], self.ds(T.SURFACE),
-                                 form=self.scene["wetting"]["form"], ale=self.ale)
+        ale = ALEMap.fixed(self.mesh, self.axisymmetric)
+        F = phasefield.chemical_potential(c0, mu, s, ale, k["Cn"], self.dx_fluid)
+        if self.scene.uses("wetting"):
+            surface = self.dS(T.SURFACE) if self.solid else self.ds(T.SURFACE)
+            side = (lambda e: e("+")) if self.solid else (lambda e: e)  # noqa: E731
+            F += wetting.wetting(side(c0), side(s), k["cos_theta"], k["Cn"], surface,
+                                 form=self.scene["wetting"]["form"], ale=ale)
+        if self.solid:  # μ has no equation inside the solid: give it one (μ = 0 there)
+            F += mu * s * self.dx(T.SOLID)
         problem = fem.petsc.LinearProblem(ufl.lhs(F), ufl.rhs(F), petsc_options={
-            "ksp_type": "preonly", "pc_type": "lu"}, **compat.jit_kwargs(
-                {"quadrature_degree": self.scene["numerics"]["quadrature_degree"]}))
+            "ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"},
+            **compat.jit_kwargs({"quadrature_degree": self.scene["numerics"]["quadrature_degree"]}))
         return problem.solve()
 
     def signed_distance(self, x):
@@ -233,27 +328,55 @@ class FluidModel:
 
     # --- diagnostics (read only) -----------------------------------------------------------------
     def integral(self, expr, measure=None) -> float:
-        form = fem.form(expr * (measure or self.dx))
+        form = fem.form(expr * (measure or self.dx), **compat.jit_kwargs(
+            {"quadrature_degree": self.scene["numerics"]["quadrature_degree"]}))
         return self.mesh.comm.allreduce(fem.assemble_scalar(form), op=MPI.SUM)
 
+    def _state(self):
+        """(Y, Yd, ALE map) of the last accepted state."""
+        Y, Yd = ufl.split(self.ga.y_n), ufl.split(self.ga.ydot_n)
+        return Y, Yd, self.ale_map(Y, Yd)
+
     def mass(self) -> float:
-        """∫ c dx (weighted by r when axisymmetric)."""
-        c = ufl.split(self.ga.y_n)[self._index["c"]]
-        return self.integral(c * self.ale.weight)
+        """∫ c dx over the deformed fluid (J c dX; weighted by r when axisymmetric)."""
+        Y, _, ale = self._state()
+        return self.integral(Y[self._index["c"]] * ale.weight, self.dx_fluid)
+
+    def centroid(self) -> np.ndarray:
+        """∫ x c dx / ∫ c dx of the liquid, x = X + u the deformed position."""
+        Y, _, ale = self._state()
+        c = Y[self._index["c"]]
+        x = ufl.SpatialCoordinate(self.mesh)
+        if self.solid:
+            x = x + Y[self._index["u"]]
+        m = self.mass()
+        return np.array([self.integral(x[i] * c * ale.weight, self.dx_fluid) / m
+                         for i in range(self.mesh.geometry.dim)])
 
     def energy(self) -> dict:
-        """Kinetic, capillary and wall energies (units ρU²R², i.e. Oh² γR), and their total."""
-        Y = ufl.split(self.ga.y_n)
+        """Kinetic, capillary, wall and elastic energies (units ρU²R² in 2D, i.e. Oh² γR) and
+        their total."""
+        Y, _, ale = self._state()
         v = Y[0]
-        out = {"kinetic": self.integral(0.5 * ufl.inner(v, v) * self.ale.weight)}
+        out = {"kinetic": self.integral(0.5 * ufl.inner(v, v) * ale.weight, self.dx_fluid)}
         if self.phase_field:
             c = Y[self._index["c"]]
             Oh2, Cn = self.constants["Oh2"], self.constants["Cn"]
-            out["capillary"] = self.integral(Oh2 * phasefield.free_energy_density(c, Cn, self.ale)
-                                             * self.ale.weight)
+            out["capillary"] = self.integral(Oh2 * phasefield.free_energy_density(c, Cn, ale)
+                                             * ale.weight, self.dx_fluid)
             if self.scene.uses("wetting"):
-                out["wall"] = self.integral(Oh2 * wetting.wall_energy(c, self.constants["cos_theta"]),
-                                            self.ds(T.SURFACE))
+                gamma_w = Oh2 * wetting.wall_energy(c, self.constants["cos_theta"])
+                if self.solid:
+                    out["wall"] = self.integral((gamma_w * self._surface_stretch(Y))("+"),
+                                                self.dS(T.SURFACE))
+                else:
+                    out["wall"] = self.integral(gamma_w, self.ds(T.SURFACE))
+        if self.solid:
+            u = Y[self._index["u"]]
+            out["kinetic"] += self.integral(0.5 * self.constants["rho_s"] * ufl.inner(v, v),
+                                            self.dx(T.SOLID))
+            out["elastic"] = self.integral(self.material.strain_energy(deformation_gradient(u)),
+                                           self.dx(T.SOLID))
         out["total"] = sum(out.values())
         return out
 

@@ -188,6 +188,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "t_end": Key(_FLOAT, _REQUIRED, _positive, "end time [s]"),
         "rho_inf": Key(_FLOAT, 0.5, _closed(0.0, 1.0), "generalized-alpha spectral radius"),
         "quadrature_degree": Key(int, 4, _positive, "quadrature degree of every form"),
+        "mesh_extension": Key(_FLOAT, 1e-9, _positive,
+                              "weight of the fluid mesh's harmonic extension (small: the "
+                              "kinematic condition holds to that relative accuracy)"),
         "capillary_force": Key(str, "korteweg", _choice("korteweg", "potential"),
                                "surface tension as the paper's Korteweg stress, or as c grad(mu)"),
     },
