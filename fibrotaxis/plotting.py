@@ -63,3 +63,96 @@ def mesh_picture(meshdata, path: str | Path, title: str = "") -> Path:
     plotter.screenshot(str(path))
     plotter.close()
     return path
+
+
+def final_state_picture(model, path, magnify: float = 10.0, fibers=()) -> Path:
+    """The paper's view of a run: the mesh deformed by `magnify` × u, the fluid coloured by c,
+    the solid by u_y, the c = 1/2 iso-line, the fiber directions as arrows (serial)."""
+    import pyvista
+    from dolfinx import fem
+
+    mesh = model.mesh
+    d = mesh.geometry.dim
+    P1 = compat.function_space(mesh, "Lagrange", 1)
+    P1v = compat.function_space(mesh, "Lagrange", 1, (d,))
+    grid = pyvista.UnstructuredGrid(*compat.vtk_mesh(P1))
+    c = fem.Function(P1)
+    c.interpolate(model.field("c"))
+    grid.point_data["c"] = c.x.array.real
+    u = np.zeros((grid.n_points, 3))
+    if model.solid:
+        uh = fem.Function(P1v)
+        uh.interpolate(model.field("u"))
+        u[:, :d] = uh.x.array.reshape(-1, d)
+    grid.point_data["u_y"] = u[:, 1] * model.dimless.length * 1e6
+    grid.points[:] = grid.points + magnify * u
+    ct = model.md.cell_tags
+    marker = np.zeros(grid.n_cells, dtype=np.int32)
+    drawn = ct.indices < grid.n_cells
+    marker[ct.indices[drawn]] = ct.values[drawn]
+    plotter = pyvista.Plotter(off_screen=True, window_size=(1800, 900))
+    fluid = grid.extract_cells(np.flatnonzero(marker == T.FLUID))
+    bar = dict(vertical=False, width=0.35, height=0.05, position_y=0.9)
+    plotter.add_mesh(fluid, scalars="c", cmap="Blues", clim=[0, 1], show_scalar_bar=True,
+                     scalar_bar_args=dict(bar, title="c", position_x=0.08))
+    if model.solid:
+        solid = grid.extract_cells(np.flatnonzero(marker == T.SOLID))
+        plotter.add_mesh(solid, scalars="u_y", cmap="coolwarm", show_scalar_bar=True,
+                         scalar_bar_args=dict(bar, title=f"u_y [um] (drawn x{magnify:g})",
+                                              position_x=0.55))
+    plotter.add_mesh(fluid.contour([0.5], scalars="c"), color="black", line_width=3)
+    spec = model.md.spec
+    for direction in fibers:
+        start = np.array([0.05 * spec.box[0], 0.5 * spec.solid_thickness, 0.0])
+        vec = np.zeros(3)
+        vec[:d] = direction[:d]
+        plotter.add_mesh(pyvista.Arrow(start, vec, scale=0.6 * spec.solid_thickness / max(abs(vec[1]), 0.3)),
+                         color="black")
+    t_s = model.ga.t * model.dimless.time
+    plotter.add_text(f"{model.scene.name}: t = {t_s:.4g} s", font_size=10)
+    plotter.view_xy()
+    plotter.camera.tight(padding=0.02)
+    path = Path(path)
+    plotter.screenshot(str(path))
+    plotter.close()
+    return path
+
+
+def history_plots(rows, columns, path) -> Path:
+    """Velocity, apparent angles and triple-point displacements against time (matplotlib)."""
+    import matplotlib.pyplot as plt
+    data = {name: np.array([r[i] for r in rows]) for i, name in enumerate(columns)}
+    t = data["t_s"]
+    fig, ax = plt.subplots(3, 1, figsize=(6, 8), sharex=True)
+    ax[0].plot(t[1:], data["v_um_per_s"][1:])
+    ax[0].set_ylabel("droplet velocity [um/s]")
+    ax[1].plot(t, data["alpha_L_deg"], label="alpha_L")
+    ax[1].plot(t, data["alpha_R_deg"], label="alpha_R")
+    ax[1].set_ylabel("apparent angle [deg]")
+    ax[1].legend()
+    ax[2].plot(t, data["uy_L_um"], label="left triple point")
+    ax[2].plot(t, data["uy_R_um"], label="right triple point")
+    ax[2].set_ylabel("u_y [um]")
+    ax[2].set_xlabel("t [s]")
+    ax[2].legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return Path(path)
+
+
+def interface_plot(profiles, path, length_um: float) -> Path:
+    """u_y along the solid surface at two times (middle and end of the run), as Figs. 3C, 4B."""
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    picks = sorted({len(profiles) // 2, len(profiles) - 1}) if profiles else []
+    for i in picks:
+        t, prof = profiles[i]
+        ax.plot(prof[:, 1] * length_um, prof[:, 3] * length_um, label=f"t = {t:.3g} s")
+    ax.set_xlabel("x [um]")
+    ax.set_ylabel("u_y [um]")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return Path(path)

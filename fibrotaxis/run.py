@@ -189,7 +189,18 @@ def run_scene(scene, out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True) -> d
     if comm.rank == 0:
         (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_jsonable) + "\n")
         _write_interface_csv(out, rec.profiles)
+        if scene["outputs"]["pictures"] and rec.rows:
+            _pictures(model, rec, out, comm)
     return summary
+
+
+def _pictures(model, rec, out, comm):
+    from . import plotting
+    plotting.history_plots(rec.rows, COLUMNS, out / "history.png")
+    plotting.interface_plot(rec.profiles, out / "interface.png", rec.L_um)
+    if comm.size == 1:
+        fibers = [f["direction"] for f in model.dimless.scaled.get("fibers", [])]
+        plotting.final_state_picture(model, out / "final.png", fibers=fibers)
 
 
 def _jsonable(x):

@@ -1,0 +1,72 @@
+"""The monolithic FSI on coarse 2D meshes (eps = 40 µm, Δt = 5 ms, 50 ms of motion): outputs,
+the ridge asymmetry that drives fibrotaxis, conservation, mesh validity. The velocity checks
+need longer runs (slow tests, issue notes)."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from fibrotaxis import scene
+from fibrotaxis.run import COLUMNS, run_scene
+
+CHEAP = {"numerics.eps": 40e-6, "numerics.dt": 5e-3, "outputs.every": 5}
+
+
+def _run(tmp_path_factory, name, overrides, t_end=0.05):
+    out = tmp_path_factory.mktemp(name)
+    s = scene.load("fig3", dict(CHEAP, **overrides))
+    summary = run_scene(s, out, t_end, progress=False)
+    with open(out / "timeseries.csv") as f:
+        rows = list(csv.DictReader(f))
+    return out, summary, rows
+
+
+@pytest.fixture(scope="module")
+def fig3(tmp_path_factory):
+    return _run(tmp_path_factory, "fig3", {})
+
+
+@pytest.fixture(scope="module")
+def fig5(tmp_path_factory):
+    return _run(tmp_path_factory, "fig5", {"wetting.theta_deg": 75.0})
+
+
+def test_outputs_follow_the_contract(fig3):
+    out, summary, rows = fig3
+    for name in ("summary.json", "timeseries.csv", "fields.xdmf", "fields.h5", "interface.csv",
+                 "final.png", "history.png", "interface.png", "scene.toml", "run.json"):
+        assert (out / name).stat().st_size > 0, name
+    on_disk = json.loads((out / "summary.json").read_text())
+    for key in ("velocity_um_per_s", "steps", "newton_iterations", "wall_s", "t_end_s",
+                "mass_drift_rel", "energy_increase_max", "dimensionless", "parameters",
+                "versions", "status"):
+        assert key in on_disk, key
+    assert on_disk["status"] == "completed" and on_disk["t_end_s"] == pytest.approx(0.05)
+    assert list(rows[0]) == COLUMNS and len(rows) == summary["steps"]
+    assert np.isfinite(summary["velocity_um_per_s"])
+
+
+def test_fig3_left_ridge_is_higher(fig3):
+    """θ = 105°, β = 60°: the left triple point is displaced more (2.8 µm against 0.9 µm at
+    50 ms on this mesh; paper Fig. 3C)."""
+    last = fig3[2][-1]
+    assert float(last["uy_L_um"]) > 2 * float(last["uy_R_um"]) > 0
+
+
+def test_fig5_right_ridge_is_higher(fig5):
+    """θ = 75°: now the right triple point is displaced more (paper Fig. 5C)."""
+    last = fig5[2][-1]
+    assert float(last["uy_R_um"]) > float(last["uy_L_um"]) > 0
+
+
+@pytest.mark.parametrize("run", ["fig3", "fig5"])
+def test_conservation_and_energy(run, request):
+    """Mass: 3e-6 relative with the moving mesh (the stage rate J ċ + c J̇ is not an exact
+    discrete derivative of J c; 1e-14 on fixed meshes); the total energy, dominated by the
+    capillary one, falls overall and rises at most 5e-4 of itself in the start-up ramp."""
+    _, summary, rows = request.getfixturevalue(run)
+    assert summary["mass_drift_rel"] < 1e-5
+    energy = [float(r["energy"]) for r in rows]
+    assert energy[-1] < energy[0] and summary["energy_increase_max"] < 1e-3
