@@ -15,9 +15,11 @@ setup: $(VENV)/.installed
 $(VENV)/.installed: pyproject.toml .ci/setup
 	bash .ci/setup $(VENV)
 
+# Fig. 3 on the coarse mesh. Until the error-controlled stepping lands, a fixed 5 ms step
+# (200x the paper's, damped by rho_inf = 0.5) and eps = 40 um (Cn = 0.25) keep it to minutes.
+RUN_SETTINGS := --set numerics.eps=40e-6 --set numerics.dt=5e-3 --set outputs.every=25
 run: setup
-	$(VENV)/bin/fibrotaxis params fig3
-	$(VENV)/bin/fibrotaxis mesh fig3 --resolution coarse --out $(OUT)/fig3-mesh
+	$(VENV)/bin/fibrotaxis run fig3 --resolution coarse $(RUN_SETTINGS) --t-end 1.0 --out $(OUT)/fig3
 
 test: setup
 	$(PY) -m pytest -q -n 2 -m "not slow"

@@ -81,8 +81,11 @@ def cmd_run(args) -> int:
     scene = _load(args)
     from . import compat  # noqa: F401  (VTK before dolfinx)
     from . import output
+    from .parameters import dimensionless
     from .run import run_scene
     out = args.out or f"results/{scene.name}"
+    output.say(f"scene {scene.name}: physics {', '.join(scene.physics)}\n"
+               + dimensionless(scene).describe())
     summary = run_scene(scene, out, args.t_end)
     output.say(f"scene {scene.name}: {summary['status']}; {summary['steps']} steps, "
                f"{summary['newton_iterations']} Newton iterations, {summary['wall_s']:.0f} s wall, "

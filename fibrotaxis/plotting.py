@@ -106,7 +106,8 @@ def final_state_picture(model, path, magnify: float = 10.0, fibers=()) -> Path:
         start = np.array([0.05 * spec.box[0], 0.5 * spec.solid_thickness, 0.0])
         vec = np.zeros(3)
         vec[:d] = direction[:d]
-        plotter.add_mesh(pyvista.Arrow(start, vec, scale=0.6 * spec.solid_thickness / max(abs(vec[1]), 0.3)),
+        plotter.add_mesh(pyvista.Arrow(start=start, direction=vec,
+                                       scale=0.6 * spec.solid_thickness / max(abs(vec[1]), 0.3)),
                          color="black")
     t_s = model.ga.t * model.dimless.time
     plotter.add_text(f"{model.scene.name}: t = {t_s:.4g} s", font_size=10)
@@ -126,6 +127,11 @@ def history_plots(rows, columns, path) -> Path:
     fig, ax = plt.subplots(3, 1, figsize=(6, 8), sharex=True)
     ax[0].plot(t[1:], data["v_um_per_s"][1:])
     ax[0].set_ylabel("droplet velocity [um/s]")
+    settled = data["v_um_per_s"][t > 0.1 * t[-1]]  # the start-up transient would flatten the rest
+    if settled.size > 2:
+        lo, hi = np.percentile(settled, [1, 99])
+        pad = 0.2 * (hi - lo) + 1e-9
+        ax[0].set_ylim(lo - pad, hi + pad)
     ax[1].plot(t, data["alpha_L_deg"], label="alpha_L")
     ax[1].plot(t, data["alpha_R_deg"], label="alpha_R")
     ax[1].set_ylabel("apparent angle [deg]")
