@@ -242,6 +242,8 @@ class Model:
         ct, ft = self.md.cell_tags, self.md.facet_tags
         solid_cells = ct.indices[ct.values == T.SOLID]
         interface = ft.indices[ft.values == T.SURFACE]
+        for dim in (tdim, tdim - 1):  # dolfinx 0.9 asks for entity-to-cell connectivity
+            self.mesh.topology.create_connectivity(dim, tdim)
         out = []
         for name in ("p", "c", "mu") if self.phase_field else ("p",):
             sub = self.W.sub(self._index[name])
