@@ -55,7 +55,7 @@ class Model:
     scene, meshdata, dimless
         a validated scene, its mesh (lengths in R), its numbers
     options
-        Newton options (default: the paper's tolerances)
+        Newton options (default: the scene's numerics.newton_*, the paper's tolerances)
     """
 
     def __init__(self, scene, meshdata, dimless, options: NewtonOptions | None = None):
@@ -96,7 +96,9 @@ class Model:
         self.bcs = self._boundary_conditions()
         dofs = {self.fields[int(k)].name: v for k, v in field_dofs(self.W).items()}
         self.solver = NewtonSolver(self.residual, self.y, self.bcs, fields=dofs,
-                                   options=options or NewtonOptions(),
+                                   options=options or NewtonOptions(
+                                       rtol=num["newton_rtol"], atol=num["newton_atol"],
+                                       stol=num["newton_stol"], max_it=num["newton_max_it"]),
                                    form_compiler=meta, jit={"timeout": 120})
 
     # --- parameters ------------------------------------------------------------------------------
@@ -233,7 +235,11 @@ class Model:
                 for tag, axis in sides:
                     b.append(self._bc(name, tag, component=axis))
             b += self._pin_fluid_fields_in_the_solid()
-        b.append(self._pressure_gauge())                      # closed box: fix p
+        if not self.solid:
+            # a closed box with rigid walls leaves p free up to a constant; with a deformable
+            # wall the pressure level loads the solid and is determined: a gauge there would
+            # drop one incompressibility equation (and break mirror symmetry)
+            b.append(self._pressure_gauge())
         return b
 
     def _pin_fluid_fields_in_the_solid(self):

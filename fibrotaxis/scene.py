@@ -188,6 +188,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "t_end": Key(_FLOAT, _REQUIRED, _positive, "end time [s]"),
         "rho_inf": Key(_FLOAT, 0.5, _closed(0.0, 1.0), "generalized-alpha spectral radius"),
         "quadrature_degree": Key(int, 4, _positive, "quadrature degree of every form"),
+        "newton_rtol": Key(_FLOAT, 1e-3, _positive, "Newton: per-field residual relative to the first"),
+        "newton_atol": Key(_FLOAT, 5e-6, _positive, "Newton: per-field residual, absolute"),
+        "newton_stol": Key(_FLOAT, 1e-3, _non_negative, "Newton: step norm (0: off)"),
+        "newton_max_it": Key(int, 25, _positive, "Newton: iterations per attempt"),
         "mesh_extension": Key(_FLOAT, 1e-9, _positive,
                               "weight of the fluid mesh's harmonic extension (small: the "
                               "kinematic condition holds to that relative accuracy)"),

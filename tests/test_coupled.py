@@ -70,3 +70,30 @@ def test_conservation_and_energy(run, request):
     assert summary["mass_drift_rel"] < 1e-5
     energy = [float(r["energy"]) for r in rows]
     assert energy[-1] < energy[0] and summary["energy_increase_max"] < 1e-3
+
+
+def _symmetric_run(tmp_path_factory, beta):
+    out = tmp_path_factory.mktemp(f"mirror{int(beta)}")
+    s = scene.load("fig6a", {"numerics.eps": 50e-6, "numerics.dt": 5e-3, "fibers.beta_deg": beta,
+                             "outputs.fields": False, "outputs.pictures": False,
+                             "numerics.newton_rtol": 1e-10, "numerics.newton_atol": 1e-11,
+                             "numerics.newton_stol": 0.0})
+    run_scene(s, out, 3.5e-4, progress=False)   # the three first (ramp) steps: 0.01, 0.02, 0.04 dt
+    with open(out / "timeseries.csv") as f:
+        return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+def test_mirror_symmetry_of_the_fiber_angle(tmp_path_factory):
+    """Droplet at the centre of a mirror-symmetric mesh (the Fig. 6A set-up): β and 180° − β
+    are mirror images, so x_c − L/2 changes sign and the left and right triple points swap
+    (to round-off with tight Newton tolerances; this test found the pressure gauge that broke it;
+    the paper's text writes 180 − 2β, a typo)."""
+    a, b = (_symmetric_run(tmp_path_factory, beta) for beta in (60.0, 120.0))
+    assert len(a) == len(b) == 3
+    for ra, rb in zip(a, b):
+        assert ra["t_s"] == rb["t_s"]
+        shift = ra["x_c_um"] - 500.0
+        assert abs(shift) > 1e-3 and (rb["x_c_um"] - 500.0) == pytest.approx(-shift, rel=1e-7)
+        assert rb["uy_R_um"] == pytest.approx(ra["uy_L_um"], rel=1e-8)
+        assert rb["uy_L_um"] == pytest.approx(ra["uy_R_um"], rel=1e-8, abs=1e-10)
+        assert rb["alpha_R_deg"] == pytest.approx(ra["alpha_L_deg"], rel=1e-8)
