@@ -64,12 +64,12 @@ def test_fig5_right_ridge_is_higher(fig5):
 @pytest.mark.parametrize("run", ["fig3", "fig5"])
 def test_conservation_and_energy(run, request):
     """Mass: 3e-6 relative with the moving mesh (the stage rate J ċ + c J̇ is not an exact
-    discrete derivative of J c; 1e-14 on fixed meshes); the total energy, dominated by the
-    capillary one, falls overall and rises at most 5e-4 of itself in the start-up ramp."""
+    discrete derivative of J c; 1e-14 on fixed meshes); the total free energy (kinetic,
+    capillary, wall, elastic) never rises from step to step."""
     _, summary, rows = request.getfixturevalue(run)
     assert summary["mass_drift_rel"] < 1e-5
     energy = [float(r["energy"]) for r in rows]
-    assert energy[-1] < energy[0] and summary["energy_increase_max"] < 1e-3
+    assert energy[-1] < energy[0] and summary["energy_increase_max"] < 1e-9
 
 
 def _symmetric_run(tmp_path_factory, beta):
