@@ -97,3 +97,21 @@ def test_mirror_symmetry_of_the_fiber_angle(tmp_path_factory):
         assert rb["uy_R_um"] == pytest.approx(ra["uy_L_um"], rel=1e-8)
         assert rb["uy_L_um"] == pytest.approx(ra["uy_R_um"], rel=1e-8, abs=1e-10)
         assert rb["alpha_R_deg"] == pytest.approx(ra["alpha_L_deg"], rel=1e-8)
+
+
+@pytest.mark.parametrize("overrides", [{"fibers.k1": 0.0}, {"fibers.beta_deg": 90.0},
+                                       {"fibers.beta_deg": 0.0}, {"wetting.theta_deg": 90.0,
+                                                                  "fibers.k1": 0.0}])
+def test_no_drift_when_the_set_up_is_mirror_symmetric(tmp_path_factory, overrides):
+    """Isotropic, or fibers at 0° or 90°, droplet at the centre of a mirror-symmetric mesh: the
+    centroid stays at L/2 to round-off and the ridges are equal."""
+    out = tmp_path_factory.mktemp("nodrift")
+    s = scene.load("fig6a", dict({"numerics.eps": 50e-6, "numerics.dt": 5e-3,
+                                  "outputs.fields": False, "outputs.pictures": False,
+                                  "numerics.newton_rtol": 1e-10, "numerics.newton_atol": 1e-11,
+                                  "numerics.newton_stol": 0.0}, **overrides))
+    run_scene(s, out, 3.5e-4, progress=False)
+    with open(out / "timeseries.csv") as f:
+        last = {k: float(v) for k, v in list(csv.DictReader(f))[-1].items()}
+    assert abs(last["x_c_um"] - 500.0) < 1e-8
+    assert last["uy_L_um"] == pytest.approx(last["uy_R_um"], rel=1e-8)
