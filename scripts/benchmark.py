@@ -1,0 +1,72 @@
+"""Cost of a scene at two resolutions: the rigid-wall droplet (fluid blocks only) or Fig. 3.
+
+    .venv/bin/python scripts/benchmark.py [--scene rigid_droplet|fig3] [--time 10]
+        [--resolutions coarse medium] [--set key=value ...]
+
+Prints dofs, steps, Newton iterations per step, seconds per step split into residual +
+Jacobian assembly, LU factorisation (MUMPS numeric + symbolic) and the rest (triangular solves,
+line search, diagnostics, Python), the peak resident memory of the process and the droplet
+velocity over the last half of the run. Defaults: fig3 with eps = 40 um and a 5 ms step (as
+`make run`), the rigid droplet with a fast mobility (Pe ~ 9) started 15 deg off equilibrium.
+"""
+
+import argparse
+import resource
+import time
+
+import numpy as np
+from petsc4py import PETSc
+
+from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
+from fibrotaxis import meshes, scene as sc
+from fibrotaxis.model import Model
+from fibrotaxis.output import say
+from fibrotaxis.parameters import dimensionless
+from fibrotaxis.stepping import march
+
+EVENTS = {"assembly": ("SNESFunctionEval", "SNESJacobianEval"),
+          "factorisation": ("MatLUFactorNum", "MatLUFactorSym")}
+DEFAULTS = {"rigid_droplet": ["numerics.M=2e-9", "numerics.dt=5e-3", "droplet.theta0_deg=90"],
+            "fig3": ["numerics.eps=40e-6", "numerics.dt=5e-3"]}
+
+
+def seconds(names):
+    return sum(PETSc.Log.Event(n).getPerfInfo()["time"] for n in names)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--scene", default="fig3", choices=sorted(DEFAULTS))
+    parser.add_argument("--time", type=float, default=10.0, help="simulated time [eta1 R / gamma]")
+    parser.add_argument("--resolutions", nargs="*", default=["coarse", "medium"])
+    parser.add_argument("--set", dest="overrides", action="append", default=[])
+    args = parser.parse_args()
+    PETSc.Log.begin()
+    say(f"{args.scene}: {' '.join(DEFAULTS[args.scene] + args.overrides)}, {args.time:g} time units")
+    say(f"{'resolution':<10} {'dofs':>8} {'steps':>5} {'Newton/step':>11} {'s/step':>7} "
+        f"{'assembly':>9} {'LU':>7} {'other':>7} {'peak RSS/GiB':>12} {'v/(um/s)':>9}")
+    for res in args.resolutions:
+        s = sc.load(args.scene, DEFAULTS[args.scene] + args.overrides + [f"numerics.resolution={res}"])
+        d = dimensionless(s)
+        model = Model(s, meshes.from_scene(s, d.length), d)
+        model.set_initial_state()
+        track = []
+        before = {k: seconds(v) for k, v in EVENTS.items()}
+        t0 = time.perf_counter()
+        report = march(model, args.time, d.scaled["dt"],
+                       on_step=lambda m, r: track.append((m.ga.t, m.centroid()[0])))
+        n = report.steps
+        wall = (time.perf_counter() - t0) / n
+        parts = {k: (seconds(v) - before[k]) / n for k, v in EVENTS.items()}
+        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
+        t, x = np.array(track).T
+        late = t >= t[-1] / 2
+        velocity = np.polyfit(t[late], x[late], 1)[0] * d.velocity * 1e6
+        say(f"{res:<10} {model.W.dofmap.index_map.size_global:8d} {n:5d} "
+            f"{report.newton_iterations / n:11.2f} {wall:7.3f} {parts['assembly']:9.3f} "
+            f"{parts['factorisation']:7.3f} {wall - sum(parts.values()):7.3f} {rss:12.2f} "
+            f"{velocity:9.3g}   (rejected {report.rejected}; the first step includes the JIT)")
+
+
+if __name__ == "__main__":
+    main()
