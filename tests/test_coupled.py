@@ -115,3 +115,15 @@ def test_no_drift_when_the_set_up_is_mirror_symmetric(tmp_path_factory, override
         last = {k: float(v) for k, v in list(csv.DictReader(f))[-1].items()}
     assert abs(last["x_c_um"] - 500.0) < 1e-8
     assert last["uy_L_um"] == pytest.approx(last["uy_R_um"], rel=1e-8)
+
+
+def test_regression_of_the_coarse_fig3_run(fig3):
+    """Ridge heights, angles, centroid and velocity against stored values (tests/data)."""
+    import tomllib
+    from pathlib import Path
+    stored = tomllib.loads((Path(__file__).parent / "data" / "regression.toml").read_text())
+    _, summary, rows = fig3
+    got = {k: float(v) for k, v in rows[-1].items()}
+    got["velocity_um_per_s"] = summary["velocity_um_per_s"]
+    for key, ref in stored["fig3_coarse_50ms"].items():
+        assert got[key] == pytest.approx(ref["value"], rel=ref.get("rel"), abs=ref.get("abs")), key
