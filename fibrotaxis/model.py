@@ -207,39 +207,36 @@ class Model:
                     self._bc("v", T.SURFACE),                 # the wall: no slip
                     self._bc("v", T.AXIS, component=1),       # symmetry: v_r = 0
                     self._bc("v", T.OUTLET, component=1)]     # v_r = 0, free σ_xx
-        bc, d = self.scene["boundary"], self.mesh.geometry.dim
-        moving = ["v", "u"] if self.solid else ["v"]         # u follows v's conditions
+        bc = self.scene["boundary"]
         b = []
-        for name in moving:
-            if bc["top"] == "no_slip":
-                b.append(self._bc(name, T.FLUID_TOP))
-            else:
-                b.append(self._bc(name, T.FLUID_TOP, component=1))
-            sides = [(T.FLUID_LEFT, 0), (T.FLUID_RIGHT, 0)]
-            if d == 3:
-                sides += [(T.FLUID_FRONT, 2), (T.FLUID_BACK, 2)]
-            for tag, axis in sides:   # slip: no normal velocity (and the mesh slides)
-                b.append(self._bc(name, tag) if bc["sides"] == "no_slip" and name == "v"
-                         else self._bc(name, tag, component=axis))
+        for name in ["v", "u"] if self.solid else ["v"]:       # u follows v's conditions
+            # fluid: top no slip (or slip), sides slip (no normal velocity; the mesh slides)
+            b += self._walls(name, T.FLUID_TOP, bc["top"] == "no_slip",
+                             (T.FLUID_LEFT, T.FLUID_RIGHT, T.FLUID_FRONT, T.FLUID_BACK),
+                             bc["sides"] == "no_slip" and name == "v")
         if not self.solid:
             b.append(self._bc("v", T.SURFACE))                # rigid wall: no slip
         else:
             for name in ("v", "u"):   # solid: bottom clamped or on rollers, sides on rollers
-                if bc["bottom"] == "clamped":
-                    b.append(self._bc(name, T.SOLID_BOTTOM))
-                else:
-                    b.append(self._bc(name, T.SOLID_BOTTOM, component=1))
-                sides = [(T.SOLID_LEFT, 0), (T.SOLID_RIGHT, 0)]
-                if d == 3:
-                    sides += [(T.SOLID_FRONT, 2), (T.SOLID_BACK, 2)]
-                for tag, axis in sides:
-                    b.append(self._bc(name, tag, component=axis))
+                b += self._walls(name, T.SOLID_BOTTOM, bc["bottom"] == "clamped",
+                                 (T.SOLID_LEFT, T.SOLID_RIGHT, T.SOLID_FRONT, T.SOLID_BACK), False)
             b += self._pin_fluid_fields_in_the_solid()
         if not self.solid:
             # a closed box with rigid walls leaves p free up to a constant; with a deformable
             # wall the pressure level loads the solid and is determined: a gauge there would
             # drop one incompressibility equation (and break mirror symmetry)
             b.append(self._pressure_gauge())
+        return b
+
+    def _walls(self, name, cap, cap_all, sides, sides_all):
+        """Conditions on a box's horizontal face `cap` (all components, or the normal y one)
+        and on its vertical faces `sides` (x: left, right; z: front, back in 3D)."""
+        b = [self._bc(name, cap) if cap_all else self._bc(name, cap, component=1)]
+        faces = [(sides[0], 0), (sides[1], 0)]
+        if self.mesh.geometry.dim == 3:
+            faces += [(sides[2], 2), (sides[3], 2)]
+        b += [self._bc(name, tag) if sides_all else self._bc(name, tag, component=axis)
+              for tag, axis in faces]
         return b
 
     def _pin_fluid_fields_in_the_solid(self):
