@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -9,7 +10,11 @@ import numpy as np
 from . import compat  # first: loads VTK before dolfinx (see compat)
 from fibrotaxis.meshes import tags as T
 
-__all__ = ["mesh_picture"]
+__all__ = ["mesh_picture", "final_state_picture", "history_plots", "interface_plot"]
+
+# headless: render through EGL (Mesa), never an X server (see the README's set-up notes)
+os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+os.environ.setdefault("PYVISTA_OFF_SCREEN", "true")
 
 _COLORS = ["#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3", "#937860", "#da8bc3",
            "#8c8c8c", "#ccb974", "#64b5cd", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]
