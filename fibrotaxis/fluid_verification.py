@@ -55,6 +55,14 @@ def run(model: Model, t_end: float) -> Run:
     return out
 
 
+def _without_wetting(overrides: dict, label: str) -> sc.Scene:
+    """The rigid-droplet scene with the overrides and no wetting block (90° walls)."""
+    data = sc.apply_overrides(sc.read_raw("rigid_droplet")[0],
+                              dict(overrides, **{"scene.physics": ["navier_stokes", "cahn_hilliard"]}))
+    data.pop("wetting")
+    return sc.Scene(sc.validate(data), label)
+
+
 def _force(capillary_force):
     return {} if capillary_force is None else {"numerics.capillary_force": capillary_force}
 
@@ -63,12 +71,10 @@ def free_droplet(resolution="coarse", eps=40e-6, capillary_force="korteweg", t_e
                  comm=MPI.COMM_WORLD) -> Run:
     """A circular droplet (R = 160 µm) away from every wall, no wetting block."""
     overrides = dict(FAST, **{
-        "scene.physics": ["navier_stokes", "cahn_hilliard"], "droplet.y0": 220e-6,
+        "droplet.y0": 220e-6,
         "geometry.box": [640e-6, 440e-6], "droplet.x0": 320e-6, "numerics.eps": eps,
         "numerics.resolution": resolution}, **_force(capillary_force))
-    data = sc.apply_overrides(sc._read("rigid_droplet")[0], overrides)
-    data.pop("wetting")
-    s = sc.Scene(sc.validate(data), "free_droplet")
+    s = _without_wetting(overrides, "free_droplet")
     d = dimensionless(s)
     return run(Model(s, meshes.from_scene(s, d.length, comm), d), t_end)
 
@@ -105,12 +111,9 @@ def contact_angle(model: Model) -> float:
 def flat_interface(resolution="coarse", t_end=5.0, capillary_force="potential") -> Run:
     """Liquid below y = 1.25 R, air above, 90° walls (no wetting block), a uniform mesh: an
     exact steady state of the continuous problem."""
-    overrides = dict(FAST, **{"scene.physics": ["navier_stokes", "cahn_hilliard"],
-                              "numerics.eps": 40e-6, "numerics.resolution": resolution},
+    overrides = dict(FAST, **{"numerics.eps": 40e-6, "numerics.resolution": resolution},
                      **_force(capillary_force))
-    data = sc.apply_overrides(sc._read("rigid_droplet")[0], overrides)
-    data.pop("wetting")
-    s = sc.Scene(sc.validate(data), "flat_interface")
+    s = _without_wetting(overrides, "flat_interface")
     d = dimensionless(s)
     spec = meshes.spec_from_scene(s, d.length)
     md = meshes.MeshData(*meshes.layer.build(

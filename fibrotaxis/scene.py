@@ -22,7 +22,8 @@ from pathlib import Path
 from typing import Any, Callable
 
 __all__ = [
-    "SceneError", "Scene", "load", "builtin_names", "apply_overrides", "validate", "sweep_points",
+    "SceneError", "Scene", "load", "read_raw", "builtin_names", "apply_overrides", "validate",
+    "sweep_points",
     "PHYSICS_BLOCKS", "RESOLUTIONS", "MIN_POINTS_PER_EPS",
 ]
 
@@ -220,7 +221,8 @@ def builtin_names() -> list[str]:
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
-def _read(name_or_path: str | Path) -> tuple[dict, str]:
+def read_raw(name_or_path: str | Path) -> tuple[dict, str]:
+    """The scene as written (TOML data, not validated) and its label."""
     path = Path(name_or_path)
     if path.suffix == ".toml" or path.exists():
         if not path.is_file():
@@ -275,7 +277,7 @@ def apply_overrides(data: dict, overrides: dict[str, Any] | list[str] | None) ->
 
 def load(name_or_path: str | Path, overrides=None) -> "Scene":
     """Read a built-in scene by name (or a TOML file by path), apply overrides, validate."""
-    data, label = _read(name_or_path)
+    data, label = read_raw(name_or_path)
     return Scene(validate(apply_overrides(data, overrides)), label)
 
 

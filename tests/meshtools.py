@@ -23,7 +23,7 @@ def load(kind: str):
     if kind == "tube":
         return scene.load("capillary_tube")
     if kind == "rigid":  # a droplet on a rigid wall: no solid block, no solid cells
-        data = scene._read("fig3")[0]
+        data = scene.read_raw("fig3")[0]
         data["scene"]["physics"] = ["navier_stokes", "cahn_hilliard", "wetting"]
         for section in ("solid", "fibers"):
             data.pop(section)

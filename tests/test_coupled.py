@@ -127,3 +127,18 @@ def test_regression_of_the_coarse_fig3_run(fig3):
     got["velocity_um_per_s"] = summary["velocity_um_per_s"]
     for key, ref in stored["fig3_coarse_50ms"].items():
         assert got[key] == pytest.approx(ref["value"], rel=ref.get("rel"), abs=ref.get("abs")), key
+
+
+def test_durotaxis_moves_to_the_stiffer_side(tmp_path_factory):
+    """Fig. 4: isotropic, E linear 5 → 50 kPa, θ = 120° (eps = 50 µm, Δt = 5 ms): the droplet
+    moves to +x (35–40 µm/s after the start on this mesh) and the soft-side ridge is higher."""
+    out = tmp_path_factory.mktemp("durotaxis")
+    s = scene.load("fig4_durotaxis", {"numerics.eps": 50e-6, "numerics.dt": 5e-3,
+                                      "outputs.fields": False, "outputs.pictures": False})
+    summary = run_scene(s, out, 0.15, progress=False)
+    with open(out / "timeseries.csv") as f:
+        rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+    early = next(r for r in rows if r["t_s"] >= 0.05)
+    assert rows[-1]["x_c_um"] - early["x_c_um"] > 2.0
+    assert summary["velocity_um_per_s"] > 10.0
+    assert rows[-1]["uy_L_um"] > rows[-1]["uy_R_um"] > 0

@@ -99,7 +99,7 @@ def test_capillary_tube_table1(Ca, reported):
 def test_scenes_leave_out_the_fields_they_do_not_need():
     droplet = FV.build("rigid_droplet", {"numerics.eps": 40e-6})
     assert [f.name for f in droplet.fields] == ["v", "p", "c", "mu"]     # no u, no solid velocity
-    data = FV.sc._read("rigid_droplet")[0]
+    data = FV.sc.read_raw("rigid_droplet")[0]
     data["scene"]["physics"] = ["navier_stokes"]
     for section in ("wetting", "droplet"):
         data.pop(section)

@@ -84,7 +84,7 @@ def _without_none(overrides):
 @pytest.mark.parametrize("case", list(BAD))
 def test_bad_input_is_one_clear_line(case, capsys, tmp_path):
     overrides, words = BAD[case]
-    data = scene.apply_overrides(scene._read("fig3")[0], _without_none(overrides))
+    data = scene.apply_overrides(scene.read_raw("fig3")[0], _without_none(overrides))
     for k, v in overrides.items():  # None: remove the key
         if v is None:
             section, key = k.split(".")
@@ -114,7 +114,7 @@ def test_unknown_scene_and_missing_file():
 
 
 def test_missing_required_key(tmp_path):
-    data = scene._read("fig3")[0]
+    data = scene.read_raw("fig3")[0]
     del data["fluid"]["gamma"]
     with pytest.raises(SceneError, match="missing key 'fluid.gamma'"):
         scene.validate(data)
