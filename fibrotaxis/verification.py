@@ -22,8 +22,8 @@ from .diagnostics import SolidBreakdown, solid_health
 from .genalpha import GeneralizedAlpha
 from .solver import NewtonOptions, NewtonSolver
 from fibrotaxis.forms.kinematics import deformation_gradient
-from fibrotaxis.forms.solid import (FiberFamily, FiberReinforced, NeoHookean, first_piola,
-                                    solid_momentum)
+from fibrotaxis.forms.solid import (FiberFamily, FiberReinforced, NeoHookean,
+                                    bulk_shear_from_E_nu, first_piola, solid_momentum)
 
 TIGHT = dict(rtol=1e-12, atol=1e-12, stol=0.0)
 
@@ -408,7 +408,7 @@ def ridge_load(nu=0.25, degree=2, n=16, k1=0.0, k2=1.0, beta_deg=30.0, delta=0.0
     """A unit square clamped at the bottom, pulled up at the middle of its top by a Gaussian
     traction (a wetting ridge in miniature); μ = 1. Returns (u_y at the top centre, Newton
     result, health, the error raised by the health check or None)."""
-    kappa, mu = 2 * (1 + nu) / (3 * (1 - 2 * nu)), 1.0
+    kappa, mu = bulk_shear_from_E_nu(2 * (1 + nu), nu)  # μ = 1
     a = (math.cos(math.radians(beta_deg)), math.sin(math.radians(beta_deg)))
     m = dmesh.create_unit_square(MPI.COMM_SELF, n, n)
     prob = StaticSolid(m, degree, _material(kappa, mu, [(k1, k2, a)] if k1 else [], delta))

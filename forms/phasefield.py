@@ -18,7 +18,7 @@ import ufl
 
 
 def double_well_derivative(c):
-    """f′(c)/24 of f = 12 c²(1 − c)² ... i.e. c(1 − c)(1 − 2c)."""
+    """c(1 − c)(1 − 2c) = f′(c)/24 for the double well f(c) = 12 c²(1 − c)²."""
     return c * (1 - c) * (1 - 2 * c)
 
 

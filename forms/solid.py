@@ -27,7 +27,7 @@ import ufl
 from .kinematics import deformation_gradient, right_cauchy_green
 
 __all__ = ["NeoHookean", "FiberFamily", "FiberReinforced", "first_piola", "solid_momentum",
-           "elastic_energy_density", "EXP_MAX", "bulk_shear_from_E_nu"]
+           "EXP_MAX", "bulk_shear_from_E_nu"]
 
 #: exponents k₂⟨H−1⟩² beyond this are continued by a quadratic Taylor expansion of exp, so the
 #: residual stays finite (e^200 ≈ 7e86: any such state is far outside the model's validity and
@@ -45,11 +45,6 @@ class NeoHookean:
     """Compressible neo-Hookean matrix: W_vol + W_iso."""
     kappa: Any
     mu: Any
-
-    @classmethod
-    def from_E_nu(cls, E, nu) -> "NeoHookean":
-        kappa, mu = bulk_shear_from_E_nu(E, nu)
-        return cls(kappa=kappa, mu=mu)
 
     def strain_energy(self, F):
         d = F.ufl_shape[0]
@@ -114,10 +109,6 @@ def first_piola(material, F):
     """P = ∂W/∂F."""
     F = ufl.variable(F)
     return ufl.diff(material.strain_energy(F), F)
-
-
-def elastic_energy_density(material, u):
-    return material.strain_energy(deformation_gradient(u))
 
 
 def solid_momentum(u, v, u_dot, v_dot, w, psi, material, rho_s, dx, traction=None, ds=None):
