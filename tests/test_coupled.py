@@ -1,6 +1,6 @@
 """The monolithic FSI on coarse 2D meshes (eps = 40 µm, Δt = 5 ms, 50 ms of motion): outputs,
 the ridge asymmetry that drives fibrotaxis, conservation, mesh validity. The velocity checks
-need longer runs (slow tests, issue notes)."""
+need the medium mesh (test_moves_to_plus_x_on_the_medium_mesh)."""
 
 import csv
 import json
@@ -167,15 +167,21 @@ def test_adaptive_steps_grow_through_the_start_and_agree_with_fixed_steps(fig3, 
     assert float(adaptive["x_c_um"]) == pytest.approx(float(fixed["x_c_um"]), abs=0.3)
 
 
-@pytest.mark.slow
-def test_fig3_moves_to_plus_x_on_the_medium_mesh(tmp_path):
-    """Medium mesh (h = ε/3), ε = 40 µm, fixed 5 ms, 0.4 s: the droplet moves to +x (+56 to
-    +65 µm/s measured, `make run`: +52 over 0.6 s; on the coarse mesh its contact lines pin,
-    README) with the left ridge higher (paper Fig. 3: +x, u_y(L) > u_y(R))."""
-    s = scene.load("fig3", dict(CHEAP, **{"numerics.resolution": "medium", "outputs.fields": False,
-                                          "outputs.pictures": False}))
-    summary = run_scene(s, tmp_path, 0.4, progress=False)
+@pytest.mark.parametrize("name, t_end, v_min", [
+    ("fig3", 0.1, 20.0), ("fig5", 0.1, 10.0),
+    pytest.param("fig3", 0.4, 30.0, marks=pytest.mark.slow)])
+def test_moves_to_plus_x_on_the_medium_mesh(tmp_path, name, t_end, v_min):
+    """Medium mesh (h = ε/3), ε = 40 µm, fixed 5 ms: after a ~10 ms start (−x while the ridges
+    form) the droplet moves to +x, with the left ridge higher for θ = 105° (Fig. 3) and the
+    right one for θ = 75° (Fig. 5). Measured over the last half: Fig. 3 +62 µm/s at 0.1 s,
+    +56 over 0.4 s; Fig. 5 +36 µm/s at 0.1 s, +43 at 0.2 s. The bounds are a third to
+    a half of these: the sign and the magnitude, not the digits. On the coarse mesh (ε/2)
+    the contact lines pin and the sign is not a measurement (README)."""
+    s = scene.load(name, dict(CHEAP, **{"numerics.resolution": "medium", "outputs.fields": False,
+                                        "outputs.pictures": False}))
+    summary = run_scene(s, tmp_path, t_end, progress=False)
     with open(tmp_path / "timeseries.csv") as f:
         last = {k: float(v) for k, v in list(csv.DictReader(f))[-1].items()}
-    assert summary["velocity_um_per_s"] > 20.0
-    assert last["uy_L_um"] > 1.5 * last["uy_R_um"] > 0
+    assert summary["velocity_um_per_s"] > v_min
+    high, low = ("uy_L_um", "uy_R_um") if name == "fig3" else ("uy_R_um", "uy_L_um")
+    assert last[high] > 1.5 * last[low] > 0
