@@ -15,13 +15,12 @@ setup: $(VENV)/.installed
 $(VENV)/.installed: pyproject.toml .ci/setup
 	bash .ci/setup $(VENV)
 
-# Fig. 3. Until the error-controlled stepping lands, a fixed 5 ms step (200x the paper's,
-# damped by rho_inf = 0.5; 1 ms gives the same x_c(t) to 0.1 um) and eps = 40 um (Cn = 0.25)
-# keep it to minutes. The medium mesh (h = eps/3): on the coarse one (eps/2) the contact lines
-# pin and the droplet stops within 0.5 s, so its velocity would not be a measurement.
-RUN_SETTINGS := --set numerics.eps=40e-6 --set numerics.dt=5e-3 --set outputs.every=20
+# Fig. 3, the paper's full 6 s, with error-controlled steps (tol 1e-2: 70 steps from the paper's
+# 25 us, 7.5 min; scripts/convergence.py time measures its error) and eps = 40 um (Cn = 0.25).
+# The medium mesh (h = eps/3): on the coarse one (eps/2) the contact lines pin.
+RUN_SETTINGS := --set numerics.eps=40e-6 --set numerics.time_tolerance=1e-2
 run: setup
-	$(VENV)/bin/fibrotaxis run fig3 --resolution medium $(RUN_SETTINGS) --t-end 0.6 --out $(OUT)/fig3
+	$(VENV)/bin/fibrotaxis run fig3 --resolution medium $(RUN_SETTINGS) --t-end 6 --out $(OUT)/fig3
 
 test: setup
 	$(PY) -m pytest -q -n 2 -m "not slow"

@@ -483,14 +483,16 @@ class Model:
         return self.integral(Y[self._index["c"]] * ale.weight, self.dx_fluid)
 
     def centroid(self) -> np.ndarray:
-        """∫ x c dx / ∫ c dx of the liquid, x = X + u the deformed position."""
+        """Centroid of the liquid, ∫ x χ(c) dx / ∫ χ(c) dx with χ the liquid indicator
+        (forms.phasefield.liquid_indicator: not c itself, whose dissolved part in the gas
+        would drag the centroid toward the box centre), x = X + u the deformed position."""
         Y, _, ale = self._state()
-        c = Y[self._index["c"]]
+        chi = phasefield.liquid_indicator(Y[self._index["c"]]) * ale.weight
         x = ufl.SpatialCoordinate(self.mesh)
         if self.solid:
             x = x + Y[self._index["u"]]
-        m = self.mass()
-        return np.array([self.integral(x[i] * c * ale.weight, self.dx_fluid) / m
+        volume = self.integral(chi, self.dx_fluid)
+        return np.array([self.integral(x[i] * chi, self.dx_fluid) / volume
                          for i in range(self.mesh.geometry.dim)])
 
     def energy(self) -> dict:

@@ -12,7 +12,8 @@ plus scene.toml and run.json (versions, git revision) from `fibrotaxis.output.pr
 
 Droplet scenes (layer, tube):
   summary.json     velocity_um_per_s (mean over the last half of the simulated time, +x
-                   positive), mass_drift_rel, energy_increase_max
+                   positive), travel_um (x_c(t_end) − x_c(0)), mass_drift_rel,
+                   energy_increase_max
   timeseries.csv   t_s, x_c_um, v_um_per_s, alpha_L_deg, alpha_R_deg, uy_L_um, uy_R_um, energy,
                    dt_s, newton_its, wall_s, err_est, rejected
   interface.csv    u_y along the solid surface at the output times
@@ -136,6 +137,7 @@ class Recorder(_Series):
         self.L_um = model.dimless.length * 1e6
         self.profiles = []
         self.mass0 = model.mass()
+        self.x0_um = model.centroid()[0] * self.L_um
         self.energy0 = model.energy()["total"]
         self.energy_prev, self.energy_rise = self.energy0, 0.0
         self.y_surface = model.md.spec.solid_thickness
@@ -201,12 +203,14 @@ class Recorder(_Series):
     def summary(self) -> dict:
         m = self.m
         return {"velocity_um_per_s": self.velocity(),
+                "travel_um": self.rows[-1][1] - self.x0_um if self.rows else 0.0,
                 "mass_drift_rel": abs(m.mass() - self.mass0) / abs(self.mass0),
                 "energy_increase_max": self.energy_rise}
 
     def error(self, policy) -> dict:
         out = super().error(policy)
-        out.update({k: v for k, v in self.summary().items() if k != "velocity_um_per_s"})
+        out.update({k: v for k, v in self.summary().items()
+                    if k not in ("velocity_um_per_s", "travel_um")})
         out["h_over_eps_at_contact_lines"] = self.contact_resolution()
         return out
 

@@ -60,3 +60,13 @@ def free_energy_density(c, Cn, ale):
     """(3/4) Cn |∇ₓc|² + (12/Cn) c²(1 − c)² (units γ/R; integrate with ale.weight dx)."""
     g = ale.grad(c)
     return 0.75 * Cn * ufl.inner(g, g) + 12.0 / Cn * c**2 * (1 - c) ** 2
+
+
+def liquid_indicator(c):
+    """1 in the liquid (c ≥ 3/4), 0 in the gas (c ≤ 1/4), linear between: the droplet as a
+    sharp-interface observer sees it (the region c > 1/2, to second order in the interface
+    width), without the phase dissolved in the gas. The Cahn–Hilliard bulk phases shift by
+    O(Cn) from 0 and 1 (Gibbs–Thomson), so weighting by c itself counts a droplet's dissolved
+    mass at the centroid of the gas: a droplet near a wall then "moves" toward the box centre
+    while it dissolves (40 µm/s at Cn = 0.25 on a rigid wall, none in its contact lines)."""
+    return ufl.max_value(ufl.min_value(2.0 * c - 0.5, 1.0), 0.0)

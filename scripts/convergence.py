@@ -9,8 +9,8 @@
 Each run is an ordinary `fibrotaxis run` (its folder under --out keeps summary.json,
 timeseries.csv, the scene and versions); a finished run is reused, so a study can be resumed or
 extended. The quantities of interest: the droplet velocity (mean over the last half, the
-paper's measure; fig3-like scenes), α_L − α_R and the triple-point displacements u_y(L), u_y(R)
-at t_end; for scenes without a solid the apparent angle α_L at t_end.
+paper's measure; fig3-like scenes), the distance travelled x_c(t_end) − x_c(0) [µm], α_L − α_R
+and the triple-point displacements u_y(L), u_y(R) at t_end; for scenes without a solid the apparent angle α_L at t_end.
 
 `time`: fixed steps Δt, 2Δt, ... (observed order from three successive Δt, Richardson value
 of the two finest as the reference, order 2 assumed when the observed one is erratic) and
@@ -50,7 +50,7 @@ def run(out: Path, scene: str, overrides: list[str], t_end: float) -> dict:
         series = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
     last = series[-1]
     velocity = mean_velocity([r["t_s"] for r in series], [r["x_c_um"] for r in series])
-    return {"velocity": velocity,
+    return {"velocity": velocity, "travel": last["x_c_um"] - series[0]["x_c_um"],
             "dalpha": last["alpha_L_deg"] - last["alpha_R_deg"],
             "alpha_L": last["alpha_L_deg"], "uy_L": last["uy_L_um"], "uy_R": last["uy_R_um"],
             "steps": summary["steps"], "rejected": summary.get("rejected_steps", 0),
@@ -98,7 +98,7 @@ def write_csv(path: Path, rows: list[dict]) -> None:
 
 
 def qois_of(scene: str) -> list[str]:
-    return ["velocity", "dalpha", "uy_L", "uy_R"] if sc.load(scene).uses("solid") \
+    return ["velocity", "travel", "dalpha", "uy_L", "uy_R"] if sc.load(scene).uses("solid") \
         else ["alpha_L"]
 
 

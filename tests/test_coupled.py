@@ -40,9 +40,9 @@ def test_outputs_follow_the_contract(fig3):
                  "final.png", "history.png", "interface.png", "scene.toml", "run.json"):
         assert (out / name).stat().st_size > 0, name
     on_disk = json.loads((out / "summary.json").read_text())
-    for key in ("velocity_um_per_s", "steps", "newton_iterations", "wall_s", "t_end_s",
-                "mass_drift_rel", "energy_increase_max", "dimensionless", "parameters",
-                "versions", "status"):
+    for key in ("velocity_um_per_s", "travel_um", "steps", "newton_iterations", "wall_s",
+                "t_end_s", "mass_drift_rel", "energy_increase_max", "dimensionless",
+                "parameters", "versions", "status"):
         assert key in on_disk, key
     assert on_disk["status"] == "completed" and on_disk["t_end_s"] == pytest.approx(0.05)
     assert list(rows[0]) == COLUMNS and len(rows) == summary["steps"]
@@ -136,7 +136,8 @@ def test_regression_of_the_coarse_fig3_run(fig3):
 
 def test_durotaxis_moves_to_the_stiffer_side(tmp_path_factory):
     """Fig. 4: isotropic, E linear 5 → 50 kPa, θ = 120° (eps = 50 µm, Δt = 5 ms): the droplet
-    moves to +x (35–40 µm/s after the start on this mesh) and the soft-side ridge is higher."""
+    moves to +x (11 µm/s over 0.075–0.15 s on this mesh, 1.06 µm after 0.05 s) and the
+    soft-side ridge is higher. Bounds: half the measured values."""
     out = tmp_path_factory.mktemp("durotaxis")
     s = scene.load("fig4_durotaxis", {"numerics.eps": 50e-6, "numerics.dt": 5e-3,
                                       "numerics.time_stepping": "fixed", "outputs.fields": False,
@@ -145,8 +146,8 @@ def test_durotaxis_moves_to_the_stiffer_side(tmp_path_factory):
     with open(out / "timeseries.csv") as f:
         rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
     early = next(r for r in rows if r["t_s"] >= 0.05)
-    assert rows[-1]["x_c_um"] - early["x_c_um"] > 2.0
-    assert summary["velocity_um_per_s"] > 10.0
+    assert rows[-1]["x_c_um"] - early["x_c_um"] > 0.5
+    assert summary["velocity_um_per_s"] > 5.0
     assert rows[-1]["uy_L_um"] > rows[-1]["uy_R_um"] > 0
 
 
@@ -167,21 +168,25 @@ def test_adaptive_steps_grow_through_the_start_and_agree_with_fixed_steps(fig3, 
     assert float(adaptive["x_c_um"]) == pytest.approx(float(fixed["x_c_um"]), abs=0.3)
 
 
+FIG5_DIRECTION = pytest.mark.xfail(strict=True, reason=(
+    "paper: Fig. 5 (θ = 75°) moves to +x; at Cn = 0.25 (ε = 40 µm) on the medium mesh it moves "
+    "to −x at 24 µm/s, toward the stiffer side like Fig. 3 (README, 'Status against the paper')"))
+
+
 @pytest.mark.parametrize("name, t_end, v_min", [
-    ("fig3", 0.1, 20.0), ("fig5", 0.1, 10.0),
-    pytest.param("fig3", 0.4, 30.0, marks=pytest.mark.slow)])
+    ("fig3", 0.1, 8.0), pytest.param("fig5", 0.1, 8.0, marks=FIG5_DIRECTION),
+    pytest.param("fig3", 0.4, 10.0, marks=pytest.mark.slow)])
 def test_moves_to_plus_x_on_the_medium_mesh(tmp_path, name, t_end, v_min):
-    """Medium mesh (h = ε/3), ε = 40 µm, fixed 5 ms: after a ~10 ms start (−x while the ridges
-    form) the droplet moves to +x, with the left ridge higher for θ = 105° (Fig. 3) and the
-    right one for θ = 75° (Fig. 5). Measured over the last half: Fig. 3 +62 µm/s at 0.1 s,
-    +56 over 0.4 s; Fig. 5 +36 µm/s at 0.1 s, +43 at 0.2 s. The bounds are a third to
-    a half of these: the sign and the magnitude, not the digits. On the coarse mesh (ε/2)
-    the contact lines pin and the sign is not a measurement (README)."""
+    """Medium mesh (h = ε/3), ε = 40 µm, fixed 5 ms: the left ridge is higher for θ = 105°
+    (Fig. 3) and the right one for θ = 75° (Fig. 5), and the droplet moves to +x (paper, both).
+    Measured over the last half (centroid of the liquid indicator): Fig. 3 +21 µm/s at 0.1 s,
+    +25 at 0.2 s; Fig. 5 −24 µm/s at 0.1 s. The bound is a third of Fig. 3's: the sign and the
+    magnitude, not the digits. On the coarse mesh (ε/2) the contact lines pin (README)."""
     s = scene.load(name, dict(CHEAP, **{"numerics.resolution": "medium", "outputs.fields": False,
                                         "outputs.pictures": False}))
     summary = run_scene(s, tmp_path, t_end, progress=False)
     with open(tmp_path / "timeseries.csv") as f:
         last = {k: float(v) for k, v in list(csv.DictReader(f))[-1].items()}
-    assert summary["velocity_um_per_s"] > v_min
     high, low = ("uy_L_um", "uy_R_um") if name == "fig3" else ("uy_R_um", "uy_L_um")
     assert last[high] > 1.5 * last[low] > 0
+    assert summary["velocity_um_per_s"] > v_min

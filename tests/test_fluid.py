@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 
 from fibrotaxis import fluid_verification as FV
+from fibrotaxis import scene
+from fibrotaxis.run import run_scene
 from fibrotaxis.stepping import StepFailure
 
 
@@ -74,6 +76,21 @@ def test_extreme_angles_and_a_huge_time_step_end_cleanly(theta):
         assert "stopped at t =" in str(err) and "last good state kept" in str(err)
     assert np.all(np.isfinite(model.ga.y_n.x.array))
     assert model.dimless.eta_hat > 7e4
+
+
+def test_a_droplet_near_a_side_wall_stays_put(tmp_path):
+    """A relaxed cap (θ0 = θ = 105°) on a homogeneous rigid wall, its contact line 3.6 ε from
+    the left wall of the Fig. 3 box (Cn = 0.25, medium mesh, 0.1 s): nothing drives it, and
+    its centroid (of the liquid indicator) moves at 2.6 µm/s over the last half, decaying. The
+    centroid of c itself moved at +40 µm/s here: the droplet's dissolved phase spreads over the
+    gas and drags it toward the box centre (10× less mobility: 7.5 µm/s). Bound: a fifth of
+    Fig. 3's fibrotaxis velocity on this mesh (25 µm/s)."""
+    s = scene.load("rigid_droplet", {
+        "numerics.eps": 40e-6, "numerics.resolution": "medium", "geometry.box": [1e-3, 5e-4],
+        "droplet.x0": 300e-6, "numerics.time_stepping": "fixed", "numerics.dt": 5e-3,
+        "outputs.fields": False, "outputs.pictures": False})
+    summary = run_scene(s, tmp_path, 0.1, progress=False)
+    assert abs(summary["velocity_um_per_s"]) < 5.0 and abs(summary["travel_um"]) < 1.0
 
 
 @pytest.mark.slow
