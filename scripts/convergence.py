@@ -8,7 +8,7 @@
 
 Each run is an ordinary `fibrotaxis run` (its folder under --out keeps summary.json,
 timeseries.csv, the scene and versions); a finished run is reused, so a study can be resumed or
-extended. The quantities of interest: the droplet velocity (mean over the last half, the
+extended, and studies sharing --out may run at once (a run in progress is waited for). The quantities of interest: the droplet velocity (mean over the last half, the
 paper's measure; fig3-like scenes), the distance travelled x_c(t_end) − x_c(0) [µm], α_L − α_R
 and the triple-point displacements u_y(L), u_y(R) at t_end; for scenes without a solid the apparent angle α_L at t_end.
 
@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import fcntl
 import json
 import math
 from pathlib import Path
@@ -42,9 +43,12 @@ DEFAULTS = {"fig3": ["numerics.eps=40e-6"], "rigid_droplet": ["numerics.M=2e-9",
 def run(out: Path, scene: str, overrides: list[str], t_end: float) -> dict:
     """One run (reused when its summary exists): its quantities of interest and costs."""
     summary_path = out / "summary.json"
-    if not summary_path.exists():
-        s = sc.load(scene, DEFAULTS.get(scene, []) + QUIET + overrides)
-        run_scene(s, out, t_end, progress=False)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)   # another study running this one: wait, then reuse it
+        if not summary_path.exists():
+            s = sc.load(scene, DEFAULTS.get(scene, []) + QUIET + overrides)
+            run_scene(s, out, t_end, progress=False)
     summary = json.loads(summary_path.read_text())
     with open(out / "timeseries.csv") as f:
         series = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
