@@ -54,7 +54,7 @@ def run(out: Path, scene: str, overrides: list[str], t_end: float) -> dict:
         series = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
     last = series[-1]
     velocity = mean_velocity([r["t_s"] for r in series], [r["x_c_um"] for r in series])
-    return {"velocity": velocity, "travel": last["x_c_um"] - series[0]["x_c_um"],
+    return {"velocity": velocity, "travel": summary.get("travel_um", math.nan),
             "dalpha": last["alpha_L_deg"] - last["alpha_R_deg"],
             "alpha_L": last["alpha_L_deg"], "uy_L": last["uy_L_um"], "uy_R": last["uy_R_um"],
             "steps": summary["steps"], "rejected": summary.get("rejected_steps", 0),
@@ -83,14 +83,15 @@ def table(rows: list[dict], label: str, qois: list[str]) -> None:
 
 
 def refinement(rows: list[dict], qois: list[str], ratio: float) -> dict:
-    """Observed orders from the three finest rows and the Richardson value of each QoI."""
+    """Observed orders from the three finest rows and the Richardson value of each QoI (from
+    the two finest; with a single row, its own value)."""
     out = {}
     for q in qois:
         values = [r[q] for r in rows]
         p = observed_order(*values[-3:], ratio) if len(values) >= 3 else float("nan")
         p_used = p if 0.5 < p < 4 else 2.0
         out[q] = (p, richardson(values[-2], values[-1], ratio, p_used) if len(values) >= 2
-                  else float("nan"))
+                  else values[-1])   # one run: itself the reference
     return out
 
 
