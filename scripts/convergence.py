@@ -8,9 +8,11 @@
 
 Each run is an ordinary `fibrotaxis run` (its folder under --out keeps summary.json,
 timeseries.csv, the scene and versions); a finished run is reused, so a study can be resumed or
-extended, and studies sharing --out may run at once (a run in progress is waited for). The quantities of interest: the droplet velocity (mean over the last half, the
-paper's measure; fig3-like scenes), the distance travelled x_c(t_end) − x_c(0) [µm], α_L − α_R
-and the triple-point displacements u_y(L), u_y(R) at t_end; for scenes without a solid the apparent angle α_L at t_end.
+extended, and studies sharing --out may run at once (a run in progress is waited for). The
+quantities of interest: the droplet velocity (mean over the last half, the paper's measure;
+fig3-like scenes), the distance travelled x_c(t_end) − x_c(0) [µm], α_L − α_R and the
+triple-point displacements u_y(L), u_y(R) at t_end; for scenes without a solid the apparent
+angle α_L at t_end.
 
 `time`: fixed steps Δt, 2Δt, ... (observed order from three successive Δt, Richardson value
 of the two finest as the reference, order 2 assumed when the observed one is erratic) and
