@@ -186,3 +186,16 @@ def facet_size_near(mesh, facet_tags, tag: int, xs, radius: float) -> float:
     local = size[near].max() if near.any() else -1.0
     h = mesh.comm.allreduce(local, op=MPI.MAX)
     return float(h) if h >= 0 else float("nan")
+
+
+def energy_budget(t, energy, dissipation, source) -> dict:
+    """The energy law dE/dt = −D + S integrated over a run's samples (trapezoidal rule):
+    `dissipated` ∫D dt, `source_work` ∫S dt and the `residual` E(t_end) − E(t_0) + ∫(D − S) dt,
+    what neither explains (the integrator's damping, the time error, a force that is not the
+    variation of the energy). Arrays of equal length, in consistent units."""
+    t, E, D, S = (np.asarray(a, dtype=float) for a in (t, energy, dissipation, source))
+    dt = np.diff(t)
+    dissipated = float(np.sum(0.5 * (D[1:] + D[:-1]) * dt))
+    work = float(np.sum(0.5 * (S[1:] + S[:-1]) * dt))
+    return {"dissipated": dissipated, "source_work": work,
+            "residual": float(E[-1] - E[0] + dissipated - work)}

@@ -99,6 +99,7 @@ class Model:
         self.material = materials.solid_material(dimless, mesh, scene["solid"]["material"]) \
             if self.solid else None
         self.tests = ufl.TestFunctions(self.W)
+        self.fluid_indicator = self._cell_indicator(T.FLUID) if self.solid else None
         if self.steady:
             self.residual = self._residual(ufl.split(self.y), ufl.split(self.ga.ydot_n))
         else:
@@ -166,7 +167,35 @@ class Model:
         F = fluid.momentum(v, v_dot, p, phi, sigma, viscosity, ale, dx)
         if self.phase_field and extra is None:
             F += phasefield.potential_force(c, mu, phi, k["Oh2"], ale, dx)
+            if self.solid:   # the deformable wall feels the physical (Korteweg) traction
+                F += self._capillary_traction(c, mu, phi, ale)
         return F
+
+    def _capillary_traction(self, c, mu, phi, ale):
+        """∫_Γ t_K·φ da on the solid surface, t_K = forms.phasefield.capillary_traction with the
+        fluid side's ∇c and deformed normal n = F⁻ᵀN/|F⁻ᵀN| (da = J |F⁻ᵀN| dA)."""
+        N = ufl.FacetNormal(self.mesh)
+        g = ale.Finv.T * N
+        n = g / ufl.sqrt(ufl.inner(g, g))
+        t = phasefield.capillary_traction(c, mu, n, self.constants["Cn"], self.constants["Oh2"], ale)
+        return self._fluid_side(ufl.inner(t, phi) * ale.J * ufl.sqrt(ufl.inner(g, g))) \
+            * self.dS(T.SURFACE)
+
+    def _fluid_side(self, expr):
+        """expr on the solid surface, restricted to its fluid cell: χ(+) expr(+) + χ(−) expr(−)
+        with χ the fluid cells' indicator (the orientation of interior facets is arbitrary)."""
+        chi = self.fluid_indicator
+        return chi("+") * expr("+") + chi("-") * expr("-")
+
+    def _cell_indicator(self, tag) -> fem.Function:
+        """1 on the cells of `tag`, 0 elsewhere (DG0)."""
+        V = compat.function_space(self.mesh, "DG", 0)
+        chi = fem.Function(V)
+        ct = self.md.cell_tags
+        tdim = self.mesh.topology.dim
+        chi.x.array[fem.locate_dofs_topological(V, tdim, ct.indices[ct.values == tag])] = 1.0
+        chi.x.scatter_forward()
+        return chi
 
     def _residual(self, Y, Yd):
         k, dx = self.constants, self.dx_fluid
@@ -232,11 +261,9 @@ class Model:
                                stretch=self._surface_stretch(Y)("+"))
 
     def _surface_stretch(self, Y):
-        """da/dA = J |F⁻ᵀ N| (Nanson) of the solid surface."""
-        N = ufl.FacetNormal(self.mesh)
-        F = deformation_gradient(Y[self._index["u"]])
-        g = ufl.inv(F).T * N
-        return ufl.det(F) * ufl.sqrt(ufl.inner(g, g))
+        """da/dA of the solid surface."""
+        return wetting.surface_stretch(deformation_gradient(Y[self._index["u"]]),
+                                       ufl.FacetNormal(self.mesh))
 
     # --- boundary conditions ---------------------------------------------------------------------
     def _bc(self, name, tag, value=None, component=None):
@@ -468,9 +495,13 @@ class Model:
 
     # --- diagnostics (read only) -----------------------------------------------------------------
     def integral(self, expr, measure=None) -> float:
-        form = fem.form(expr * (measure or self.dx), **compat.jit_kwargs(
+        return self.assemble(expr * (measure or self.dx))
+
+    def assemble(self, form) -> float:
+        """A scalar UFL form, summed over the ranks."""
+        compiled = fem.form(form, **compat.jit_kwargs(
             {"quadrature_degree": self.scene["numerics"]["quadrature_degree"]}))
-        return self.mesh.comm.allreduce(fem.assemble_scalar(form), op=MPI.SUM)
+        return self.mesh.comm.allreduce(fem.assemble_scalar(compiled), op=MPI.SUM)
 
     def _state(self):
         """(Y, Yd, ALE map) of the last accepted state."""
@@ -520,6 +551,38 @@ class Model:
             out["elastic"] = self.integral(self.material.strain_energy(deformation_gradient(u)),
                                            self.dx(T.SOLID))
         out["total"] = sum(out.values())
+        return out
+
+    def energy_rates(self) -> dict:
+        """The terms of the energy law dE/dt = −dissipation + wall_source at the last accepted
+        state (units of `energy` per unit dimensionless time):
+
+          dissipation  ∫ 2η* |∇ₓˢv|² dx + (Oh²/Pe) ∫ |∇ₓμ|² dx   (viscous + diffusive)
+          wall_source  Oh² ∫_Γ γ_w(c) ∂t(da)                       (the wall energy's change
+                       by the stretching of the solid surface, which no force of the paper's
+                       model balances; 0 on a rigid wall)
+
+        The integrator's numerical damping is not in them: the budget's residual
+        E(t₂) − E(t₁) + ∫(dissipation − wall_source) dt measures it (and the time error)."""
+        Y, _, ale = self._state()
+        v, k = Y[0], self.constants
+        strain_rate = ufl.sym(ale.grad(v))
+        viscosity = k["viscosity"]
+        out = {"wall_source": 0.0}
+        if self.phase_field:
+            c, mu = Y[self._index["c"]], Y[self._index["mu"]]
+            viscosity = fluid.mixture_viscosity(c, k["viscosity"], k["eta_hat"])
+            diffusive = k["Oh2"] / k["Pe"] * ufl.inner(ale.grad(mu), ale.grad(mu))
+        else:
+            diffusive = 0.0
+        viscous = 2 * viscosity * ufl.inner(strain_rate, strain_rate)
+        if ale.radius is not None:
+            viscous += 2 * viscosity * (v[1] / ale.radius) ** 2         # the hoop strain rate
+        out["dissipation"] = self.integral((viscous + diffusive) * ale.weight, self.dx_fluid)
+        if self.solid and self.scene.uses("wetting"):
+            out["wall_source"] = self.assemble(wetting.wall_stretch_work(
+                Y[self._index["c"]], v, deformation_gradient(Y[self._index["u"]]),
+                ufl.FacetNormal(self.mesh), k["cos_theta"], k["Oh2"], self.dS(T.SURFACE)))
         return out
 
     def reaction(self, tags) -> np.ndarray:

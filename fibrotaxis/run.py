@@ -13,9 +13,12 @@ plus scene.toml and run.json (versions, git revision) from `fibrotaxis.output.pr
 Droplet scenes (layer, tube):
   summary.json     velocity_um_per_s (mean over the last half of the simulated time, +x
                    positive), travel_um (x_c(t_end) − x_c(0)), mass_drift_rel,
-                   energy_increase_max
+                   energy_increase_max, energy_budget (diagnostics.energy_budget over the run:
+                   dissipated, source_work (the wall source), residual; relative to the
+                   initial energy)
   timeseries.csv   t_s, x_c_um, v_um_per_s, alpha_L_deg, alpha_R_deg, uy_L_um, uy_R_um, energy,
-                   dt_s, newton_its, wall_s, err_est, rejected
+                   dissipation_per_s, wall_source_per_s (the energy law's rates,
+                   Model.energy_rates, per second), dt_s, newton_its, wall_s, err_est, rejected
   interface.csv    u_y along the solid surface at the output times
   final.png, history.png, interface.png
 
@@ -50,7 +53,7 @@ from .steady import continuation
 from .stepping import Step, StepFailure, march
 
 COLUMNS = ["t_s", "x_c_um", "v_um_per_s", "alpha_L_deg", "alpha_R_deg", "uy_L_um", "uy_R_um",
-           "energy", "dt_s", "newton_its", "wall_s", "err_est", "rejected"]
+           "energy", "dissipation_per_s", "wall_source_per_s", "dt_s", "newton_its", "wall_s", "err_est", "rejected"]
 CHANNEL_COLUMNS = ["t_s", "load", "ux_A_m", "uy_A_m", "drag_N_per_m", "lift_N_per_m", "dt_s",
                    "newton_its", "wall_s", "err_est", "rejected"]
 #: how the channel's forces are evaluated (written to summary.json)
@@ -145,6 +148,8 @@ class Recorder(_Series):
         self.surface_u = model.boundary_dofs("u", T.SURFACE) if model.solid else None
         self.contact_x = []          # reference x of the last contact lines found
         super().__init__(model, out, fields_every)
+        #: (t [s], E, D, S [per s]) at the initial state and after every step (energy budget)
+        self.energy_law = [self._energy_law(model.ga.t, self.energy0)]
 
     def surface(self):
         if self.m.solid:
@@ -183,6 +188,7 @@ class Recorder(_Series):
         energy = model.energy()["total"]
         self.energy_rise = max(self.energy_rise, (energy - self.energy_prev) / abs(self.energy0))
         self.energy_prev = energy
+        self.energy_law.append(self._energy_law(t, energy))
         profile = self.surface()
         triple = self.triple_points(profile)
         aL, aR = self.angles(profile, triple) if triple else (float("nan"),) * 2
@@ -192,9 +198,15 @@ class Recorder(_Series):
         row = [t_s, x_um, v, aL, aR,
                triple[2] * self.L_um if triple else float("nan"),
                triple[3] * self.L_um if triple else float("nan"),
-               energy, step.dt * self.T_s, result.iterations,
+               *self.energy_law[-1][1:], step.dt * self.T_s,
+               result.iterations,
                time.perf_counter() - self.t0_wall]
         self._record(row, result, step)
+
+    def _energy_law(self, t, energy):
+        rates = self.m.energy_rates()
+        return (t * self.T_s, energy, rates["dissipation"] / self.T_s,
+                rates["wall_source"] / self.T_s)
 
     def write_fields(self, t):
         super().write_fields(t)
@@ -205,7 +217,9 @@ class Recorder(_Series):
         return {"velocity_um_per_s": self.velocity(),
                 "travel_um": self.rows[-1][1] - self.x0_um if self.rows else 0.0,
                 "mass_drift_rel": abs(m.mass() - self.mass0) / abs(self.mass0),
-                "energy_increase_max": self.energy_rise}
+                "energy_increase_max": self.energy_rise,
+                "energy_budget": {k: v / abs(self.energy0) for k, v in
+                                  D.energy_budget(*np.array(self.energy_law).T).items()}}
 
     def error(self, policy) -> dict:
         out = super().error(policy)

@@ -240,8 +240,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "mesh_stiffening": Key(_FLOAT, 0.0, _closed(0.0, 3.0),
                                "exponent chi of the mesh extension's weight (cell area)^-chi: "
                                "stiffer small cells near the solid (0: harmonic)"),
-        "capillary_force": Key(str, "korteweg", _choice("korteweg", "potential"),
-                               "surface tension as the paper's Korteweg stress, or as c grad(mu)"),
+        "capillary_force": Key(str, "potential", _choice("potential", "korteweg"),
+                               "surface tension as c grad(mu) (with the Korteweg traction on a "
+                               "deformable wall), or as the paper's Korteweg stress"),
     },
     "outputs": {
         "every": Key(int, 10, _positive, "write fields every n accepted steps"),

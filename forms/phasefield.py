@@ -56,6 +56,22 @@ def potential_force(c, mu, phi, Oh2, ale, dx):
     return Oh2 * c * ufl.inner(ale.grad(mu), phi) * ale.weight * dx
 
 
+def capillary_traction(c, mu, n, Cn, Oh2, ale):
+    """What the potential form leaves out at a boundary with normal n (out of the fluid):
+    Oh² (σ_K/Oh² − Π I) n = −Oh² [(3/2) Cn (∇ₓc·n) ∇ₓc + Π n],  Π = c μ − ψ(c) the pressure
+    the potential form's p absorbs (ψ the free energy density). From ∇·σ_K = −c∇μ + ∇Π:
+
+        ∫ σ_K : ∇ₓφ dx = ∫ c ∇ₓμ·φ dx − ∫ Π ∇ₓ·φ dx + ∫_∂ (σ_K − Π I) n·φ da,
+
+    so the potential form plus this traction on a deformable wall is the Korteweg form with
+    p_K = p + Oh² Π: the wall feels the physical traction (the Laplace pressure, the pull of
+    the interface at the contact line), while the bulk keeps the potential form's discrete
+    balance (no parasitic currents)."""
+    g = ale.grad(c)
+    Pi = c * mu - free_energy_density(c, Cn, ale)
+    return -Oh2 * (1.5 * Cn * ufl.inner(g, n) * g + Pi * n)
+
+
 def free_energy_density(c, Cn, ale):
     """(3/4) Cn |∇ₓc|² + (12/Cn) c²(1 − c)² (units γ/R; integrate with ale.weight dx)."""
     g = ale.grad(c)

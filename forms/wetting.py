@@ -10,6 +10,11 @@ The wall energy γ_w(c) = −cos θ (3c² − 2c³) (units γ) gives the natural
 of the capillary-tube validation adds −D_w* (∂t c + v·∇ₓc) to ∇c·n, D_w* = D_w/η₁, which
 dissipates (3/2) Cn D_w* ∫_Γ (∂t c)² on a wall at rest. On a moving wall the factor |F t| (the
 surface stretch, 2D) maps the reference length to the deformed one; 1 on a rigid wall.
+
+On a deformable solid the wall energy ∫_Γ γ_w(c) da also depends on the deformation, through
+da = s(F) dA. The paper's model keeps only its c-variation (the condition above), so its energy
+law has the source ∫_Γ γ_w(c) ∂t(da) (`wall_stretch_work`); a surface stress γ_w(c) of the
+solid would balance it.
 """
 
 from __future__ import annotations
@@ -37,3 +42,19 @@ def wetting(c, s, cos_theta, Cn, ds, stretch=1.0, form="variational", c_dot=None
         flux = flux - wall_mobility * transport                # dynamic: −D_w (∂t c + v·∇c)
     weight = 1.0 if ale is None or ale.radius is None else ale.radius
     return 1.5 * Cn * flux * s * stretch * weight * ds
+
+
+def surface_stretch(F, N):
+    """da/dA = J |F⁻ᵀ N| (Nanson), N the reference unit normal."""
+    g = ufl.inv(F).T * N
+    return ufl.det(F) * ufl.sqrt(ufl.inner(g, g))
+
+
+def wall_stretch_work(c, phi, F, N, cos_theta, scale, dS, side="+"):
+    """∫_Γ scale γ_w(c) ∂s/∂F : ∇_X φ dA,  s = J |F⁻ᵀN| (da = s dA), on the interior facets dS:
+    with φ = v, the rate at which the wall energy changes by the stretching of the deformed
+    surface, ∫ γ_w(c) ∂t(da). s depends only on the tangential derivatives of u and φ, so
+    either `side` gives it. `scale` converts γ to the energy unit (Oh²)."""
+    Fv = ufl.variable(F)
+    dstretch = ufl.diff(surface_stretch(Fv, N), Fv)
+    return (scale * wall_energy(c, cos_theta) * ufl.inner(dstretch, ufl.grad(phi)))(side) * dS
