@@ -73,10 +73,9 @@ class Model:
         self.steady = scene["numerics"]["steady"]
         if self.solid and not scene.uses("mesh_motion"):
             raise ValueError("a deformable solid needs the 'mesh_motion' block")
-        if self.solid and scene.uses("wetting") and (
-                scene["wetting"]["form"] != "variational" or scene["wetting"]["D_w"] > 0):
-            raise ValueError("on a deformable solid the wetting condition is the static "
-                             "variational one (wetting.form = 'variational', D_w = 0)")
+        if self.solid and scene.uses("wetting") and scene["wetting"]["D_w"] > 0:
+            raise ValueError("on a deformable solid the wetting condition is static "
+                             "('wetting.D_w' = 0)")
         self.fields = [Field("v", ("Lagrange", 2, (d,)), False), Field("p", ("Lagrange", 1, ()), True)]
         if self.phase_field:
             self.fields += [Field("c", ("Lagrange", 1, ()), False), Field("mu", ("Lagrange", 1, ()), True)]
@@ -193,6 +192,7 @@ class Model:
         chi = fem.Function(V)
         ct = self.md.cell_tags
         tdim = self.mesh.topology.dim
+        self.mesh.topology.create_connectivity(tdim, tdim)   # dolfinx 0.9 asks for it
         chi.x.array[fem.locate_dofs_topological(V, tdim, ct.indices[ct.values == tag])] = 1.0
         chi.x.scatter_forward()
         return chi
@@ -248,17 +248,26 @@ class Model:
         h = self.dimless.scaled["h_interface"]
         return weight * (ufl.CellVolume(self.mesh) / h**self.mesh.geometry.dim) ** (-chi)
 
-    def _wetting(self, c, c_dot, v, s, ale, Y):
-        """The wall term on the (deformed) solid surface: an interior facet with a solid, where
-        c, s and the surface stretch J |F⁻ᵀN| are continuous, so either side gives it."""
+    def _wetting(self, c, c_dot, v, s, ale, Y, variational=False):
+        """The wall term: on a rigid wall (boundary facets), or on the deformed solid surface
+        (`_solid_wall_term`). `variational`: the static variational term whatever the scene's
+        (the wall energy's c-variation, for the energy law)."""
         k, w = self.constants, self.scene["wetting"]
+        form = "variational" if variational else w["form"]
         if not self.solid:
-            dynamic = w["D_w"] > 0
-            return wetting.wetting(c, s, k["cos_theta"], k["Cn"], self.ds(T.SURFACE), form=w["form"],
+            dynamic = w["D_w"] > 0 and not variational
+            return wetting.wetting(c, s, k["cos_theta"], k["Cn"], self.ds(T.SURFACE), form=form,
                                    c_dot=c_dot, v=v, ale=ale,
                                    wall_mobility=k["wall_mobility"] if dynamic else None)
-        return wetting.wetting(c("+"), s("+"), k["cos_theta"], k["Cn"], self.dS(T.SURFACE),
-                               stretch=self._surface_stretch(Y)("+"))
+        return self._solid_wall_term(c, s, ale, self._surface_stretch(Y), form)
+
+    def _solid_wall_term(self, c, s, ale, stretch=1.0, form=None):
+        """The static wall term on the solid surface, an interior facet: c, s and the stretch
+        are continuous across it, ∇c (the gradient form) is the fluid side's."""
+        k = self.constants
+        return self._fluid_side(wetting.wetting(
+            c, s, k["cos_theta"], k["Cn"], None, stretch=stretch,
+            form=form or self.scene["wetting"]["form"], ale=ale)) * self.dS(T.SURFACE)
 
     def _surface_stretch(self, Y):
         """da/dA of the solid surface."""
@@ -411,10 +420,10 @@ class Model:
         k = self.constants
         ale = ALEMap.fixed(self.mesh, self.axisymmetric)
         F = phasefield.chemical_potential(c0, mu, s, ale, k["Cn"], self.dx_fluid)
-        if self.scene.uses("wetting"):
-            surface = self.dS(T.SURFACE) if self.solid else self.ds(T.SURFACE)
-            side = (lambda e: e("+")) if self.solid else (lambda e: e)  # noqa: E731
-            F += wetting.wetting(side(c0), side(s), k["cos_theta"], k["Cn"], surface,
+        if self.scene.uses("wetting") and self.solid:
+            F += self._solid_wall_term(c0, s, ale)
+        elif self.scene.uses("wetting"):
+            F += wetting.wetting(c0, s, k["cos_theta"], k["Cn"], self.ds(T.SURFACE),
                                  form=self.scene["wetting"]["form"], ale=ale)
         if self.solid:  # μ has no equation inside the solid: give it one (μ = 0 there)
             F += mu * s * self.dx(T.SOLID)
@@ -561,10 +570,14 @@ class Model:
           wall_source  Oh² ∫_Γ γ_w(c) ∂t(da)                       (the wall energy's change
                        by the stretching of the solid surface, which no force of the paper's
                        model balances; 0 on a rigid wall)
+                       + Oh² ∫_Γ (3/2) Cn (q − q_w) ∂t c da            (the wall condition's
+                       work beyond the wall energy's, q the scene's ∇c·n and q_w = 4/ε c(1−c)
+                       cos θ: 0 for the static variational form, −(3/2) Cn D_w* ∫(∂t c)² for
+                       the dynamic one on a wall at rest; the paper's |∇c| cos θ has no energy)
 
         The integrator's numerical damping is not in them: the budget's residual
         E(t₂) − E(t₁) + ∫(dissipation − wall_source) dt measures it (and the time error)."""
-        Y, _, ale = self._state()
+        Y, Yd, ale = self._state()
         v, k = Y[0], self.constants
         strain_rate = ufl.sym(ale.grad(v))
         viscosity = k["viscosity"]
@@ -579,10 +592,17 @@ class Model:
         if ale.radius is not None:
             viscous += 2 * viscosity * (v[1] / ale.radius) ** 2         # the hoop strain rate
         out["dissipation"] = self.integral((viscous + diffusive) * ale.weight, self.dx_fluid)
-        if self.solid and self.scene.uses("wetting"):
-            out["wall_source"] = self.assemble(wetting.wall_stretch_work(
-                Y[self._index["c"]], v, deformation_gradient(Y[self._index["u"]]),
-                ufl.FacetNormal(self.mesh), k["cos_theta"], k["Oh2"], self.dS(T.SURFACE)))
+        if not self.scene.uses("wetting"):
+            return out
+        c, c_dot = Y[self._index["c"]], Yd[self._index["c"]]
+        if self.scene["wetting"]["form"] != "variational" or self.scene["wetting"]["D_w"] > 0:
+            out["wall_source"] += float(k["Oh2"].value) * (
+                self.assemble(self._wetting(c, c_dot, v, c_dot, ale, Y))
+                - self.assemble(self._wetting(c, c_dot, v, c_dot, ale, Y, variational=True)))
+        if self.solid:
+            out["wall_source"] += self.assemble(wetting.wall_stretch_work(
+                c, v, deformation_gradient(Y[self._index["u"]]), ufl.FacetNormal(self.mesh),
+                k["cos_theta"], k["Oh2"], self.dS(T.SURFACE)))
         return out
 
     def reaction(self, tags) -> np.ndarray:

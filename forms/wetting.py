@@ -29,7 +29,8 @@ def wall_energy(c, cos_theta):
 
 def wetting(c, s, cos_theta, Cn, ds, stretch=1.0, form="variational", c_dot=None, v=None,
             wall_mobility=None, ale=None, regularisation=1e-8):
-    """The wall term of the μ equation (added to forms.phasefield.chemical_potential)."""
+    """The wall term of the μ equation (added to forms.phasefield.chemical_potential); with
+    ds None its integrand (to be restricted to a side of an interior facet first)."""
     if form == "variational":
         flux = 4.0 / Cn * c * (1 - c) * cos_theta              # ∇c·n of the wall energy
     elif form == "gradient":
@@ -41,7 +42,8 @@ def wetting(c, s, cos_theta, Cn, ds, stretch=1.0, form="variational", c_dot=None
         transport = c_dot + ufl.inner(v, ale.grad(c))
         flux = flux - wall_mobility * transport                # dynamic: −D_w (∂t c + v·∇c)
     weight = 1.0 if ale is None or ale.radius is None else ale.radius
-    return 1.5 * Cn * flux * s * stretch * weight * ds
+    integrand = 1.5 * Cn * flux * s * stretch * weight
+    return integrand if ds is None else integrand * ds
 
 
 def surface_stretch(F, N):

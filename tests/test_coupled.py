@@ -50,8 +50,8 @@ def test_outputs_follow_the_contract(fig3):
 
 
 def test_fig3_left_ridge_is_higher(fig3):
-    """θ = 105°, β = 60°: the left triple point is displaced more (2.84 µm against 1.43 µm at
-    50 ms on this mesh, 3.03 against 1.37 on the medium one; paper Fig. 3C)."""
+    """θ = 105°, β = 60°: the left triple point is displaced more (2.80 µm against 1.51 µm at
+    50 ms on this mesh, 3.01 against 1.36 on the medium one; paper Fig. 3C)."""
     last = fig3[2][-1]
     assert float(last["uy_L_um"]) > 1.5 * float(last["uy_R_um"]) > 0
 
@@ -77,10 +77,10 @@ def test_conservation_and_energy(run, request):
 @pytest.mark.parametrize("run", ["fig3", "fig5"])
 def test_the_energy_law_is_closed(run, request):
     """dE/dt = −D + S (viscous and diffusive dissipation D, the wall energy's stretch source S):
-    after the start-up (20 ms) the free energy falls by what D takes, to 7 % (Fig. 3) and 1.2 %
-    (Fig. 5) of ∫D dt on this mesh. The residual is the time and Newton error of the
-    trapezoidal budget (it falls with Δt, README). With the paper's Korteweg stress 99.8 % of
-    ∫D dt is not paid by the energy: its parasitic currents are fed by the discretisation."""
+    after the start-up (20 ms) the free energy falls by what D takes, less S, to 7 % (Fig. 3)
+    and 1.1 % (Fig. 5) of ∫D dt on this mesh (medium: 4.7 %, 1.3 %). With the paper's Korteweg
+    stress 99.8 % of ∫D dt is not paid by the energy: its parasitic currents are fed by the
+    discretisation (README, "Capillary force")."""
     from fibrotaxis.diagnostics import energy_budget
     _, summary, rows = request.getfixturevalue(run)
     late = [r for r in rows if float(r["t_s"]) >= 0.02]
@@ -150,21 +150,29 @@ def test_regression_of_the_coarse_fig3_run(fig3):
         assert got[key] == pytest.approx(ref["value"], rel=ref.get("rel"), abs=ref.get("abs")), key
 
 
-def test_durotaxis_moves_to_the_stiffer_side(tmp_path_factory):
-    """Fig. 4: isotropic, E linear 5 → 50 kPa, θ = 120° (eps = 50 µm, Δt = 5 ms): the droplet
-    moves to +x (11 µm/s over 0.075–0.15 s on this mesh, 1.06 µm after 0.05 s) and the
-    soft-side ridge is higher. Bounds: half the measured values."""
-    out = tmp_path_factory.mktemp("durotaxis")
-    s = scene.load("fig4_durotaxis", {"numerics.eps": 50e-6, "numerics.dt": 5e-3,
-                                      "numerics.time_stepping": "fixed", "outputs.fields": False,
-                                      "outputs.pictures": False})
-    summary = run_scene(s, out, 0.15, progress=False)
+def _durotaxis(tmp_path_factory, label, overrides):
+    out = tmp_path_factory.mktemp(label)
+    s = scene.load("fig4_durotaxis", dict({
+        "numerics.eps": 50e-6, "numerics.dt": 5e-3, "numerics.time_stepping": "fixed",
+        "numerics.resolution": "medium", "outputs.fields": False, "outputs.pictures": False},
+        **overrides))
+    summary = run_scene(s, out, 0.2, progress=False)
     with open(out / "timeseries.csv") as f:
-        rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
-    early = next(r for r in rows if r["t_s"] >= 0.05)
-    assert rows[-1]["x_c_um"] - early["x_c_um"] > 0.5
-    assert summary["velocity_um_per_s"] > 5.0
-    assert rows[-1]["uy_L_um"] > rows[-1]["uy_R_um"] > 0
+        return summary, {k: float(v) for k, v in list(csv.DictReader(f))[-1].items()}
+
+
+def test_durotaxis_moves_toward_the_stiffer_side(tmp_path_factory):
+    """Fig. 4: isotropic, E linear 5 → 50 kPa, θ = 120° (ε = 50 µm, medium mesh, Δt = 5 ms),
+    against the same droplet on a uniform 5 kPa layer. Started 144 µm from the left wall, the
+    droplet is drawn toward the wall (its mirror image under the slip/roller wall) on a soft
+    layer: −15.8 µm/s on the uniform one over 0.1–0.2 s. The gradient pushes it toward the
+    stiffer side: +6.5 µm/s, i.e. +22 µm/s relative to the uniform layer; the soft-side ridge
+    is the higher (2.73 against 1.22 µm). Bound: +10 µm/s. (On the coarse mesh, h = ε/2, the
+    contact lines pin.)"""
+    graded, last = _durotaxis(tmp_path_factory, "durotaxis", {})
+    uniform, _ = _durotaxis(tmp_path_factory, "uniform", {"solid.E_right": 5e3})
+    assert graded["velocity_um_per_s"] - uniform["velocity_um_per_s"] > 10.0
+    assert last["uy_L_um"] > 1.5 * last["uy_R_um"] > 0
 
 
 def test_adaptive_steps_grow_through_the_start_and_agree_with_fixed_steps(fig3, tmp_path_factory):
@@ -184,20 +192,16 @@ def test_adaptive_steps_grow_through_the_start_and_agree_with_fixed_steps(fig3, 
     assert float(adaptive["x_c_um"]) == pytest.approx(float(fixed["x_c_um"]), abs=0.3)
 
 
-FIG5_DIRECTION = pytest.mark.xfail(strict=True, reason=(
-    "paper: Fig. 5 (θ = 75°) moves to +x; at Cn = 0.25 (ε = 40 µm) on the medium mesh it moves "
-    "to −x at 24 µm/s, toward the stiffer side like Fig. 3 (README, 'Status against the paper')"))
-
-
 @pytest.mark.parametrize("name, t_end, v_min", [
-    ("fig3", 0.1, 8.0), pytest.param("fig5", 0.1, 8.0, marks=FIG5_DIRECTION),
+    ("fig3", 0.1, 8.0), ("fig5", 0.1, 3.0),
     pytest.param("fig3", 0.4, 10.0, marks=pytest.mark.slow)])
 def test_moves_to_plus_x_on_the_medium_mesh(tmp_path, name, t_end, v_min):
     """Medium mesh (h = ε/3), ε = 40 µm, fixed 5 ms: the left ridge is higher for θ = 105°
     (Fig. 3) and the right one for θ = 75° (Fig. 5), and the droplet moves to +x (paper, both).
-    Measured over the last half (centroid of the liquid indicator): Fig. 3 +21 µm/s at 0.1 s,
-    +25 at 0.2 s; Fig. 5 −24 µm/s at 0.1 s. The bound is a third of Fig. 3's: the sign and the
-    magnitude, not the digits. On the coarse mesh (ε/2) the contact lines pin (README)."""
+    Measured over the last half (centroid of the liquid indicator): Fig. 3 +27 µm/s, Fig. 5
+    +10 µm/s at 0.1 s (with the variational wall condition Fig. 5 moves −x, README). The bounds
+    are about a third: the sign and the magnitude, not the digits. On the coarse mesh (ε/2)
+    Fig. 5's contact lines pin (−39 µm/s at 50 ms, the start)."""
     s = scene.load(name, dict(CHEAP, **{"numerics.resolution": "medium", "outputs.fields": False,
                                         "outputs.pictures": False}))
     summary = run_scene(s, tmp_path, t_end, progress=False)
