@@ -20,7 +20,7 @@ $(VENV)/.installed: pyproject.toml .ci/setup
 # The medium mesh (h = eps/3): on the coarse one (eps/2) the contact lines pin.
 RUN_SETTINGS := --set numerics.eps=40e-6 --set numerics.time_tolerance=1e-2
 run: setup
-	$(VENV)/bin/fibrotaxis run fig3 --resolution medium $(RUN_SETTINGS) --t-end 6 --out $(OUT)/fig3
+	$(VENV)/bin/fibrotaxis run fig3 --resolution medium $(RUN_SETTINGS) --t-end 3 --out $(OUT)/fig3
 
 test: setup
 	$(PY) -m pytest -q -n 2 -m "not slow"

@@ -158,7 +158,13 @@ def _durotaxis(tmp_path_factory, label, overrides):
         **overrides))
     summary = run_scene(s, out, 0.2, progress=False)
     with open(out / "timeseries.csv") as f:
-        return summary, {k: float(v) for k, v in list(csv.DictReader(f))[-1].items()}
+        return summary, [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+def _mean_velocity(rows, t0, t1):
+    """(x_c(t1) − x_c(t0)) / (t1 − t0) at the first rows at or after t0 and t1 [µm/s]."""
+    a, b = (next(r for r in rows if r["t_s"] >= t - 1e-12) for t in (t0, t1))
+    return (b["x_c_um"] - a["x_c_um"]) / (b["t_s"] - a["t_s"])
 
 
 def test_durotaxis_moves_toward_the_stiffer_side(tmp_path_factory):
@@ -167,11 +173,14 @@ def test_durotaxis_moves_toward_the_stiffer_side(tmp_path_factory):
     droplet is drawn toward the wall (its mirror image under the slip/roller wall) on a soft
     layer: −15.8 µm/s on the uniform one over 0.1–0.2 s. The gradient pushes it toward the
     stiffer side: +6.5 µm/s, i.e. +22 µm/s relative to the uniform layer; the soft-side ridge
-    is the higher (2.73 against 1.22 µm). Bound: +10 µm/s. (On the coarse mesh, h = ε/2, the
-    contact lines pin.)"""
-    graded, last = _durotaxis(tmp_path_factory, "durotaxis", {})
+    is the higher (2.73 against 1.22 µm). Bound: +10 µm/s. It slows down (paper): 8.1 µm/s over
+    0.055–0.095 s, 6.25 over 0.155–0.195 s; bound: 10 % slower. (On the coarse mesh, h = ε/2,
+    the contact lines pin.)"""
+    graded, rows = _durotaxis(tmp_path_factory, "durotaxis", {})
     uniform, _ = _durotaxis(tmp_path_factory, "uniform", {"solid.E_right": 5e3})
     assert graded["velocity_um_per_s"] - uniform["velocity_um_per_s"] > 10.0
+    assert _mean_velocity(rows, 0.055, 0.095) > 1.1 * _mean_velocity(rows, 0.155, 0.195) > 0
+    last = rows[-1]
     assert last["uy_L_um"] > 1.5 * last["uy_R_um"] > 0
 
 
