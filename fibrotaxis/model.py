@@ -155,13 +155,11 @@ class Model:
         k, dx = self.constants, self.dx_fluid
         v, p, v_dot = Y[0], Y[1], Yd[0]
         extra = None
+        viscosity = self._viscosity(Y)
         if self.phase_field:
             c, mu = Y[2], Y[3]
-            viscosity = fluid.mixture_viscosity(c, k["viscosity"], k["eta_hat"])
             if self.scene["numerics"]["capillary_force"] == "korteweg":
                 extra = phasefield.korteweg_stress(c, k["Cn"], k["Oh2"], ale)
-        else:
-            viscosity = k["viscosity"]
         sigma = fluid.cauchy_stress(v, p, viscosity, ale, extra)
         F = fluid.momentum(v, v_dot, p, phi, sigma, viscosity, ale, dx)
         if self.phase_field and extra is None:
@@ -169,6 +167,13 @@ class Model:
             if self.solid:   # the deformable wall feels the physical (Korteweg) traction
                 F += self._capillary_traction(c, mu, phi, ale)
         return F
+
+    def _viscosity(self, Y):
+        """η*: the mixture's Oh² G(c) with a phase field, else the scene's constant one."""
+        k = self.constants
+        if self.phase_field:
+            return fluid.mixture_viscosity(Y[self._index["c"]], k["viscosity"], k["eta_hat"])
+        return k["viscosity"]
 
     def _capillary_traction(self, c, mu, phi, ale):
         """∫_Γ t_K·φ da on the solid surface, t_K = forms.phasefield.capillary_traction with the
@@ -580,14 +585,12 @@ class Model:
         Y, Yd, ale = self._state()
         v, k = Y[0], self.constants
         strain_rate = ufl.sym(ale.grad(v))
-        viscosity = k["viscosity"]
+        viscosity = self._viscosity(Y)
         out = {"wall_source": 0.0}
+        diffusive = 0.0
         if self.phase_field:
-            c, mu = Y[self._index["c"]], Y[self._index["mu"]]
-            viscosity = fluid.mixture_viscosity(c, k["viscosity"], k["eta_hat"])
+            mu = Y[self._index["mu"]]
             diffusive = k["Oh2"] / k["Pe"] * ufl.inner(ale.grad(mu), ale.grad(mu))
-        else:
-            diffusive = 0.0
         viscous = 2 * viscosity * ufl.inner(strain_rate, strain_rate)
         if ale.radius is not None:
             viscous += 2 * viscosity * (v[1] / ale.radius) ** 2         # the hoop strain rate
@@ -596,9 +599,9 @@ class Model:
             return out
         c, c_dot = Y[self._index["c"]], Yd[self._index["c"]]
         if self.scene["wetting"]["form"] != "variational" or self.scene["wetting"]["D_w"] > 0:
-            out["wall_source"] += float(k["Oh2"].value) * (
-                self.assemble(self._wetting(c, c_dot, v, c_dot, ale, Y))
-                - self.assemble(self._wetting(c, c_dot, v, c_dot, ale, Y, variational=True)))
+            out["wall_source"] += float(k["Oh2"].value) * self.assemble(
+                self._wetting(c, c_dot, v, c_dot, ale, Y)
+                - self._wetting(c, c_dot, v, c_dot, ale, Y, variational=True))
         if self.solid:
             out["wall_source"] += self.assemble(wetting.wall_stretch_work(
                 c, v, deformation_gradient(Y[self._index["u"]]), ufl.FacetNormal(self.mesh),

@@ -53,7 +53,8 @@ from .steady import continuation
 from .stepping import Step, StepFailure, march
 
 COLUMNS = ["t_s", "x_c_um", "v_um_per_s", "alpha_L_deg", "alpha_R_deg", "uy_L_um", "uy_R_um",
-           "energy", "dissipation_per_s", "wall_source_per_s", "dt_s", "newton_its", "wall_s", "err_est", "rejected"]
+           "energy", "dissipation_per_s", "wall_source_per_s", "dt_s", "newton_its", "wall_s",
+           "err_est", "rejected"]
 CHANNEL_COLUMNS = ["t_s", "load", "ux_A_m", "uy_A_m", "drag_N_per_m", "lift_N_per_m", "dt_s",
                    "newton_its", "wall_s", "err_est", "rejected"]
 #: how the channel's forces are evaluated (written to summary.json)

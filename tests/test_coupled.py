@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from fibrotaxis import scene
+from fibrotaxis.diagnostics import energy_budget
 from fibrotaxis.run import COLUMNS, run_scene
 
 CHEAP = {"numerics.eps": 40e-6, "numerics.dt": 5e-3, "outputs.every": 5,
@@ -81,8 +82,7 @@ def test_the_energy_law_is_closed(run, request):
     and 1.1 % (Fig. 5) of ∫D dt on this mesh (medium: 4.7 %, 1.3 %). With the paper's Korteweg
     stress 99.8 % of ∫D dt is not paid by the energy: its parasitic currents are fed by the
     discretisation (README, "Capillary force")."""
-    from fibrotaxis.diagnostics import energy_budget
-    _, summary, rows = request.getfixturevalue(run)
+    _, _, rows = request.getfixturevalue(run)
     late = [r for r in rows if float(r["t_s"]) >= 0.02]
     budget = energy_budget(*([float(r[k]) for r in late] for k in
                              ("t_s", "energy", "dissipation_per_s", "wall_source_per_s")))
