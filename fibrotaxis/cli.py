@@ -54,17 +54,17 @@ def cmd_params(args) -> int:
 def cmd_mesh(args) -> int:
     scene = _load(args)
     from . import compat  # noqa: F401  (VTK before dolfinx)
-    from . import io, output
-    from .meshes import from_scene
+    from . import output
+    from .meshing import build_mesh
     from .parameters import dimensionless
     dimless = dimensionless(scene)
     out = output.prepare(args.out, scene, dimless)
-    md = from_scene(scene, dimless.length)
+    md = build_mesh(scene, dimless.length)
     m = md.mesh
     tdim = m.topology.dim
     ncells = m.topology.index_map(tdim).size_global
     nverts = m.topology.index_map(0).size_global
-    xdmf = io.write_mesh(md, out / "mesh.xdmf")
+    xdmf = output.write_mesh(md, out / "mesh.xdmf")
     sizes = scene.mesh_sizes()
     name, resolved = scene.resolved_length()
     output.say(f"scene {scene.name}: {tdim}D mesh, {ncells} cells, {nverts} vertices; h at the "

@@ -23,7 +23,7 @@ import dolfinx.plot  # noqa: E402
 
 __all__ = ["DOLFINX_VERSION", "model_to_mesh", "write_meshtags", "vtk_mesh", "jit_kwargs", "entity_coordinates",
            "function_space", "mixed_space", "quadrature_space", "interpolate_quadrature",
-           "petsc_vec"]
+           "petsc_vec", "eval_at_points"]
 
 DOLFINX_VERSION: tuple[int, int] = tuple(int(x) for x in dolfinx.__version__.split(".")[:2])
 _OLD = DOLFINX_VERSION < (0, 7)
@@ -163,3 +163,26 @@ def cell_dofs(V, n_cells: int):
     if _OLD:
         return dm.list.array.reshape(-1, dm.dof_layout.num_dofs)[:n_cells]
     return dm.list[:n_cells]
+
+
+def eval_at_points(f, points):
+    """f at `points` (shape (n, 3)) that lie in this rank's owned cells: (values (n, value
+    size), found (n,) bool); rows not found are 0."""
+    import dolfinx.geometry as G
+    mesh = f.function_space.mesh
+    tdim = mesh.topology.dim
+    owned = np.arange(mesh.topology.index_map(tdim).size_local, dtype=np.int32)
+    if _OLD:
+        tree = G.BoundingBoxTree(mesh, tdim, owned)
+        colliding = G.compute_colliding_cells(mesh, G.compute_collisions(tree, points), points)
+    else:
+        tree = G.bb_tree(mesh, tdim, entities=owned)
+        colliding = G.compute_colliding_cells(mesh, G.compute_collisions_points(tree, points),
+                                              points)
+    size = f.function_space.dofmap.index_map_bs
+    values = np.zeros((len(points), size))
+    found = np.array([len(colliding.links(i)) > 0 for i in range(len(points))], dtype=bool)
+    if found.any():
+        cells = np.array([colliding.links(i)[0] for i in np.flatnonzero(found)], dtype=np.int32)
+        values[found] = f.eval(points[found], cells).reshape(len(cells), size)
+    return values, found

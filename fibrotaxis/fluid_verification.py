@@ -10,10 +10,10 @@ import numpy as np
 import ufl
 from mpi4py import MPI
 
-from . import diagnostics as D
-from . import meshes, scene as sc
+from . import diagnostics as D, observables as O, problem as P, scene as sc
+from .meshes import LayerSpec, build as build_mesh_of
 from .meshes import tags as T
-from .model import Model
+from .meshing import mesh_spec
 from .parameters import dimensionless
 from .stepping import march
 
@@ -22,15 +22,13 @@ from .stepping import march
 FAST = {"numerics.M": 2e-9, "numerics.dt": 5e-3, "numerics.time_stepping": "fixed"}
 
 
-def build(name: str, overrides: dict, options=None) -> Model:
-    s = sc.load(name, overrides)
-    d = dimensionless(s)
-    return Model(s, meshes.from_scene(s, d.length), d, options)
+def build(name: str, overrides: dict) -> P.Problem:
+    return P.build(sc.load(name, overrides))
 
 
 @dataclass
 class Run:
-    model: Model
+    problem: P.Problem
     mass0: float
     energies: list = field(default_factory=list)
     #: (t, observed value) after every step, when run() is given an observable
@@ -39,7 +37,7 @@ class Run:
 
     @property
     def mass_drift(self) -> float:
-        return abs(self.model.mass() - self.mass0) / self.mass0
+        return abs(O.mass(self.problem) - self.mass0) / self.mass0
 
     def change_over(self, span: float) -> float:
         """|observed value at the end − at the end minus span|: is it still moving?"""
@@ -53,20 +51,22 @@ class Run:
         return float(max(np.diff(e).max(), 0.0) / abs(e[0]))
 
 
-def run(model: Model, t_end: float, observe=None) -> Run:
-    """From the scene's initial state to t_end (dimensionless), recording mass, energy and
-    observe(model) if given."""
-    model.set_initial_state()
-    out = Run(model, model.mass(), [model.energy()["total"]])
+def run(problem: P.Problem, t_end: float, observe=None, distance=None) -> Run:
+    """From the scene's initial state (or the phase field of the signed `distance`) to t_end
+    (dimensionless), recording mass, energy and observe(problem) if given."""
+    P.set_initial_state(problem, distance)
+    solver = P.newton_solver(problem)
+    out = Run(problem, O.mass(problem), [O.energy(problem)["total"]])
 
-    def record(m, result, _):
-        out.energies.append(m.energy()["total"])
+    def record(result, _):
+        out.energies.append(O.energy(problem)["total"])
         if observe is not None:
-            out.history.append((m.ga.t, observe(m)))
+            out.history.append((problem.ga.t, observe(problem)))
 
     if observe is not None:
-        out.history.append((0.0, observe(model)))
-    out.report = march(model, t_end, model.time_policy(), on_step=record)
+        out.history.append((0.0, observe(problem)))
+    out.report = march(problem.ga, solver, t_end, P.time_policy(problem), on_step=record,
+                       set_time=problem.set_time)
     return out
 
 
@@ -89,19 +89,17 @@ def free_droplet(resolution="coarse", eps=40e-6, capillary_force="korteweg", t_e
         "droplet.y0": 220e-6,
         "geometry.box": [640e-6, 440e-6], "droplet.x0": 320e-6, "numerics.eps": eps,
         "numerics.resolution": resolution}, **_force(capillary_force))
-    s = _without_wetting(overrides, "free_droplet")
-    d = dimensionless(s)
-    return run(Model(s, meshes.from_scene(s, d.length, comm), d), t_end)
+    return run(P.build(_without_wetting(overrides, "free_droplet"), comm), t_end)
 
 
 def laplace_pressure(r: Run) -> float:
     """(p inside − p outside) / (γ/R): p averaged over r < R/2 and over the box's corners
     (more than R + 3 eps from the centre). 1 for a sharp interface."""
-    m = r.model
-    (cap,) = m.md.spec.caps
+    m = r.problem
+    (cap,) = m.meshdata.spec.caps
     x = ufl.SpatialCoordinate(m.mesh)
     dist = ufl.sqrt((x[0] - cap.centre[0]) ** 2 + (x[1] - cap.centre[1]) ** 2)
-    p = ufl.split(m.ga.y_n)[1]
+    p = m.fields.split(m.ga.y_n).p
     inside = ufl.conditional(ufl.lt(dist, 0.5 * cap.radius), 1.0, 0.0)
     outside = ufl.conditional(ufl.gt(dist, cap.radius + 3 * m.dimless.Cn), 1.0, 0.0)
     mean = lambda w: m.integral(p * w) / m.integral(w)  # noqa: E731
@@ -111,7 +109,7 @@ def laplace_pressure(r: Run) -> float:
 def droplet_radius(r: Run) -> float:
     """Radius of the circle fitted to the c = 1/2 contour (a free droplet shrinks by 0.07 Cn:
     part of its mass dissolves into the air, at the chemical potential of its Laplace pressure)."""
-    return D.fit_circle(D.level_set_points(r.model.field("c")))[1]
+    return D.fit_circle(D.level_set_points(r.problem.field("c")))[1]
 
 
 #: the sessile droplet's relaxation time: at Pe ≈ 9 (FAST) the angle moves < 0.05° over t in
@@ -125,17 +123,17 @@ def sessile_angle(theta_deg, resolution="coarse", eps=20e-6, theta0_deg=90.0,
     """A cap started at theta0 on a rigid wall relaxes to theta (the mesh is refined along the
     caps it relaxes through, meshes.relaxation_caps); its angle (contact_angle) at the end, and
     the run with the angle after every step in its history."""
-    model = build("rigid_droplet", dict(FAST, **{
+    problem = build("rigid_droplet", dict(FAST, **{
         "wetting.theta_deg": theta_deg, "droplet.theta0_deg": theta0_deg, "numerics.eps": eps,
         "numerics.resolution": resolution}, **_force(capillary_force)))
-    r = run(model, t_end, observe=contact_angle)
+    r = run(problem, t_end, observe=contact_angle)
     return r.history[-1][1], r
 
 
-def contact_angle(model: Model) -> float:
+def contact_angle(problem: P.Problem) -> float:
     """diagnostics.contact_angle of the c = 1/2 contour, the diffuse layer (y < eps) left out."""
-    points = D.level_set_points(model.field("c"))
-    return D.contact_angle(points, 0.0, model.dimless.Cn)[0]
+    points = D.level_set_points(problem.field("c"))
+    return D.contact_angle(points, 0.0, problem.dimless.Cn)[0]
 
 
 def flat_interface(resolution="coarse", t_end=5.0, capillary_force="potential") -> Run:
@@ -145,14 +143,11 @@ def flat_interface(resolution="coarse", t_end=5.0, capillary_force="potential") 
                      **_force(capillary_force))
     s = _without_wetting(overrides, "flat_interface")
     d = dimensionless(s)
-    spec = meshes.spec_from_scene(s, d.length)
-    md = meshes.MeshData(*meshes.layer.build(
-        meshes.LayerSpec(box=spec.box, solid_thickness=0.0, h_interface=spec.h_interface,
-                         h_far=spec.h_interface, band=spec.band, transition=spec.transition),
-        MPI.COMM_WORLD), spec)
-    model = Model(s, md, d)
-    model.signed_distance = lambda x: 1.25 - x[1]
-    return run(model, t_end)
+    spec = mesh_spec(s, d.length)
+    uniform = LayerSpec(box=spec.box, solid_thickness=0.0, h_interface=spec.h_interface,
+                        h_far=spec.h_interface, band=spec.band, transition=spec.transition)
+    problem = P.Problem(s, build_mesh_of(uniform, MPI.COMM_WORLD), d)
+    return run(problem, t_end, distance=lambda x: 1.25 - x[1])
 
 
 @dataclass
@@ -172,25 +167,23 @@ def capillary_tube(Ca: float, t_end=None, dt=8e-3, resolution="coarse") -> TubeR
     """Air displacing glycerol (paper's Appendix set-up): Ca_cl and Ca_tip are the slopes of the
     contact line's (wall) and the tip's (axis) positions against time, in units γ/η₁ (so they
     are capillary numbers directly), fitted over the second half of the run."""
-    model = build("capillary_tube", {"inflow.Ca": Ca, "numerics.dt": dt,
-                                      "numerics.time_stepping": "fixed",
-                                      "numerics.resolution": resolution})
-    wall = model.boundary_dofs("c", T.SURFACE)
-    axis = model.boundary_dofs("c", T.AXIS)
-    history = []
+    problem = build("capillary_tube", {"inflow.Ca": Ca, "numerics.dt": dt,
+                                        "numerics.time_stepping": "fixed",
+                                        "numerics.resolution": resolution})
+    wall = problem.boundary_dofs("c", T.SURFACE)
+    axis = problem.boundary_dofs("c", T.AXIS)
 
-    def record(m, result, _):
-        c = m.field("c")
-        history.append((m.ga.t, D.crossings_along(c, wall)[0], D.crossings_along(c, axis)[0]))
+    def fronts(p):
+        c = p.field("c")
+        return D.crossings_along(c, wall)[0], D.crossings_along(c, axis)[0]
 
     # long enough for the meniscus to travel ~0.8 R_c at the inflow speed Ca
     t_end = t_end if t_end is not None else 0.8 / Ca
-    model.set_initial_state()
-    report = march(model, t_end, model.time_policy(), on_step=record)
-    h = np.array(history)
+    r = run(problem, t_end, observe=fronts)
+    h = np.array([(t, *xs) for t, xs in r.history[1:]])     # the steps, not the initial state
     late = h[:, 0] >= h[-1, 0] / 2
     slope = lambda col: float(np.polyfit(h[late, 0], h[late, col], 1)[0])  # noqa: E731
     return TubeResult(Ca=Ca, Ca_cl=slope(1), Ca_tip=slope(2), times=h[:, 0],
                       contact_line=h[:, 1], tip=h[:, 2],
-                      profile=D.level_set_points(model.field("c")), steps=report.steps,
-                      newton=report.newton_iterations)
+                      profile=D.level_set_points(problem.field("c")), steps=r.report.steps,
+                      newton=r.report.newton_iterations)

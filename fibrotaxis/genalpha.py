@@ -36,6 +36,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 import ufl
+from ufl.algorithms.apply_derivatives import apply_derivatives
 from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
@@ -88,9 +89,9 @@ class GeneralizedAlpha:
         if n_sub and len(self.algebraic) != n_sub:
             raise ValueError(f"algebraic has {len(self.algebraic)} flags for {n_sub} sub-spaces")
         self.t = t0
-        self._history = []        # (y_{n−1}, Δt_{n−1}), (y_{n−2}, Δt_{n−2}) for the estimate
+        self.history = []        # (y_{n−1}, Δt_{n−1}), (y_{n−2}, Δt_{n−2}) for the estimate
         self._blocks = None
-        self._tracked = []        # (q(y) UFL expression, q_n, q̇_n, scratch) Functions
+        self.tracked = []        # (q(y) UFL expression, q_n, q̇_n, scratch) Functions
 
     # --- parameters ----------------------------------------------------------------------------
     def set_rho_inf(self, rho_inf: float) -> None:
@@ -132,15 +133,20 @@ class GeneralizedAlpha:
         advanced consistently with the scheme (module doc); `space` holds q_n, q̇_n (a
         quadrature space). Call `reset_tracked()` once the initial state is set."""
         q_n, qdot_n, scratch = (fem.Function(space) for _ in range(3))
-        self._tracked.append((q, q_n, qdot_n, scratch))
+        self.tracked.append((q, q_n, qdot_n, scratch))
         qdot = (q - q_n - self.dt * qdot_n) / (self.gamma * self.dt) + qdot_n
         return qdot_n + self.alpha_m * (qdot - qdot_n)
 
-    def reset_tracked(self) -> None:
-        """q_n ← q(y), q̇_n ← 0 (call with y holding the initial state)."""
-        for q, q_n, qdot_n, _ in self._tracked:
+    def reset_tracked(self, rates: bool = False) -> None:
+        """q_n ← q(y) (call with y holding y_n), and q̇_n ← 0 (a state at rest), or with `rates`
+        q̇_n ← q′(y) ẏ_n, the chain rule (a state carried over from another mesh)."""
+        for q, q_n, qdot_n, _ in self.tracked:
             compat.interpolate_quadrature(q_n, q)
-            qdot_n.x.array[:] = 0.0
+            if rates:
+                rate = apply_derivatives(ufl.derivative(q, self.y, self.ydot_n))
+                compat.interpolate_quadrature(qdot_n, rate)
+            else:
+                qdot_n.x.array[:] = 0.0
 
     def residual(self, R: Callable):
         """The discrete residual: `R(y, ydot)` evaluated at the stage values."""
@@ -151,8 +157,8 @@ class GeneralizedAlpha:
         """Accept y_{n+1}: ẏ_{n+1} from the update formula, then shift n+1 → n (vector ops)."""
         dt, g = float(self.dt.value), float(self.gamma.value)
         y, yn, ydn = self.y.x.array, self.y_n.x.array, self.ydot_n.x.array
-        self._history = [(yn.copy(), dt)] + self._history[:1]
-        for q, q_n, qdot_n, q_next in self._tracked:
+        self.history = [(yn.copy(), dt)] + self.history[:1]
+        for q, q_n, qdot_n, q_next in self.tracked:
             compat.interpolate_quadrature(q_next, q)
             a, b = qdot_n.x.array, q_n.x.array
             a[:] = (q_next.x.array - b - dt * a) / (g * dt) + a
@@ -162,25 +168,13 @@ class GeneralizedAlpha:
         self.t += dt
 
     def restore(self) -> None:
-        """Back to the state at t_n (after a failed solve): y_{n+1} ← y_n."""
+        """Back to the state at t_n (before a solve, or after a failed one): y_{n+1} ← y_n."""
         self.y.x.array[:] = self.y_n.x.array
 
-    def attempt(self, solver):
-        """Solve for y_{n+1} from the constant predictor; y_n, ẏ_n untouched. On failure (or a
-        non-finite state) y is restored to y_n and `result.converged` is False."""
-        self.restore()
-        result = solver.solve()
-        if not (result.converged and np.all(np.isfinite(self.y.x.array))):
-            result.converged = False
-            self.restore()
-        return result
-
-    def step(self, solver):
-        """One step: attempt, and accept it if it converged."""
-        result = self.attempt(solver)
-        if result.converged:
-            self.advance()
-        return result
+    def commit(self) -> None:
+        """Accept y as the state without a time step (a steady solve): y_n ← y, rates and t
+        unchanged."""
+        self.y_n.x.array[:] = self.y.x.array
 
     # --- error estimate ------------------------------------------------------------------------
     def local_error(self) -> tuple[list[tuple[float, float]], int]:
@@ -188,13 +182,13 @@ class GeneralizedAlpha:
         max-norms (‖y_{n+1} − ŷ_{n+1}‖∞, ‖y_n‖∞) over all ranks, and the estimate's order."""
         h = float(self.dt.value)
         y, yn = self.y.x.array, self.y_n.x.array
-        if not self._history:
+        if not self.history:
             predicted, order = yn + h * self.ydot_n.x.array, 2
-        elif len(self._history) == 1:
-            (y1, h1), = self._history
+        elif len(self.history) == 1:
+            (y1, h1), = self.history
             predicted, order = yn + h / h1 * (yn - y1), 2
         else:
-            (y1, h1), (y2, h2) = self._history    # Lagrange weights at t_n + h
+            (y1, h1), (y2, h2) = self.history    # Lagrange weights at t_n + h
             w2 = h * (h + h1) / (h2 * (h1 + h2))
             w1 = -h * (h + h1 + h2) / (h1 * h2)
             w0 = (h + h1 + h2) * (h + h1) / ((h1 + h2) * h1)

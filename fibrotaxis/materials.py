@@ -16,20 +16,20 @@ def _constant(mesh, value):
     return fem.Constant(mesh, PETSc.ScalarType(value))
 
 
-#: the matrix laws of `solid.material` and their moduli in `Dimensionless.scaled`
-MATRICES = {"neo_hookean": (NeoHookean, {"kappa": "kappa_s", "mu": "mu_s"}),
-            "saint_venant_kirchhoff": (SaintVenantKirchhoff, {"lmbda": "lambda_s", "mu": "mu_s"})}
+#: the matrix laws of `solid.material` and their moduli (fields of `parameters.SolidParams`)
+MATRICES = {"neo_hookean": (NeoHookean, ("kappa", "mu")),
+            "saint_venant_kirchhoff": (SaintVenantKirchhoff, ("lmbda", "mu"))}
 
 
 def solid_material(dimless, mesh, material: str = "neo_hookean") -> FiberReinforced:
     """The matrix (`material`: neo-Hookean or St. Venant–Kirchhoff; moduli uniform, or linear
     in x between the box's ends for a stiffness gradient: all scale with E at fixed ν) and the
     scene's fiber families."""
-    s = dimless.scaled
+    s = dimless.solid
     law, moduli = MATRICES[material]
-    if isinstance(s["mu_s"], list):
+    if isinstance(s.mu, tuple):  # a (left, right) Profile
         x = ufl.SpatialCoordinate(mesh)
-        ramp = x[0] / s["box"][0]
+        ramp = x[0] / dimless.geometry.box[0]
 
         def modulus(values):
             left, right = (_constant(mesh, v) for v in values)
@@ -37,9 +37,9 @@ def solid_material(dimless, mesh, material: str = "neo_hookean") -> FiberReinfor
     else:
         def modulus(value):
             return _constant(mesh, value)
-    matrix = law(**{name: modulus(s[key]) for name, key in moduli.items()})
-    fibers = tuple(FiberFamily(k1=_constant(mesh, f["k1"]), k2=_constant(mesh, f["k2"]),
-                               direction=ufl.as_vector([_constant(mesh, c) for c in f["direction"]]),
-                               delta=f["switch_delta"])
-                   for f in s.get("fibers", []))
+    matrix = law(**{name: modulus(getattr(s, name)) for name in moduli})
+    fibers = tuple(FiberFamily(k1=_constant(mesh, f.k1), k2=_constant(mesh, f.k2),
+                               direction=ufl.as_vector([_constant(mesh, c) for c in f.direction]),
+                               delta=f.switch_delta)
+                   for f in dimless.fibers)
     return FiberReinforced(matrix, fibers)

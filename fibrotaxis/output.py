@@ -1,8 +1,10 @@
-"""Output folders: every folder records the scene as run, the dimensionless numbers, the
-versions and the git revision that produced it. Rank 0 writes and prints."""
+"""Writers of a run's output folder (the contract: docs/outputs.md). Every folder records the
+scene as run, the dimensionless numbers, the versions and the git revision that produced it.
+Rank 0 writes the text files and prints; the XDMF files are collective."""
 
 from __future__ import annotations
 
+import csv
 import datetime
 import json
 import platform
@@ -10,12 +12,18 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import tomli_w
+from dolfinx import fem
+from dolfinx.io import XDMFFile
 from mpi4py import MPI
 
 import fibrotaxis
 
-__all__ = ["say", "versions", "git_revision", "prepare"]
+from . import compat
+
+__all__ = ["say", "versions", "git_revision", "prepare", "write_summary", "write_mesh",
+           "TimeSeriesWriter", "FieldWriter", "InterfaceWriter"]
 
 
 def say(*args, comm=MPI.COMM_WORLD, **kwargs) -> None:
@@ -46,8 +54,6 @@ def versions() -> dict:
     import numpy
     import petsc4py
     import ufl
-
-    from . import compat
     return {
         "fibrotaxis": fibrotaxis.__version__, "git_revision": git_revision(),
         "dolfinx": dolfinx.__version__, "ufl": ufl.__version__, "basix": basix.__version__,
@@ -70,3 +76,97 @@ def prepare(out: str | Path, scene, dimensionless, comm=MPI.COMM_WORLD) -> Path:
         (out / "run.json").write_text(json.dumps(record, indent=2) + "\n")
     comm.barrier()
     return out
+
+
+def write_summary(out: Path, summary: dict, comm=MPI.COMM_WORLD) -> None:
+    if comm.rank == 0:
+        (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_jsonable) + "\n")
+
+
+def _jsonable(x):
+    if isinstance(x, tuple):
+        return list(x)
+    if isinstance(x, (np.floating, np.integer)):
+        return x.item()
+    raise TypeError(type(x))
+
+
+def write_mesh(meshdata, path: str | Path) -> Path:
+    """The mesh with its cell and facet tags, in one XDMF file (collective)."""
+    mesh = meshdata.mesh
+    tdim = mesh.topology.dim
+    mesh.topology.create_connectivity(tdim - 1, tdim)
+    path = Path(path)
+    with XDMFFile(mesh.comm, str(path), "w") as xdmf:
+        xdmf.write_mesh(mesh)
+        compat.write_meshtags(xdmf, meshdata.cell_tags, mesh)
+        compat.write_meshtags(xdmf, meshdata.facet_tags, mesh)
+    return path
+
+
+class TimeSeriesWriter:
+    """timeseries.csv: one row per accepted step, the columns in a fixed order (rank 0)."""
+
+    def __init__(self, path: Path, columns: list[str], comm=MPI.COMM_WORLD):
+        self.columns = columns
+        self.file = open(path, "w", newline="") if comm.rank == 0 else None
+        if self.file is not None:
+            self.writer = csv.writer(self.file)
+            self.writer.writerow(columns)
+
+    def write(self, row: dict) -> None:
+        if self.file is not None:
+            self.writer.writerow([f"{row[name]:.10g}" for name in self.columns])
+            self.file.flush()
+
+    def close(self) -> None:
+        if self.file is not None:
+            self.file.close()
+
+
+class FieldWriter:
+    """fields.xdmf: P1 interpolants of every field of the accepted state on the reference mesh
+    (collective)."""
+
+    def __init__(self, problem, path: Path):
+        self.problem = problem
+        mesh = problem.mesh
+        self.P1v = compat.function_space(mesh, "Lagrange", 1, (mesh.geometry.dim,))
+        self.xdmf = XDMFFile(mesh.comm, str(path), "w")
+        self.xdmf.write_mesh(mesh)
+        self.written_at = None
+
+    def write(self, t: float) -> None:
+        for name in self.problem.fields.names:
+            f = self.problem.field(name)
+            if compat.element_degree(f.function_space) > 1:
+                g = fem.Function(self.P1v, name=name)
+                g.interpolate(f)
+                f = g
+            self.xdmf.write_function(f, t)
+        self.written_at = t
+
+    def close(self) -> None:
+        self.xdmf.close()
+
+
+class InterfaceWriter:
+    """interface.csv: the solid surface (reference x, deformed x, y, u_y) at the field-output
+    times, in µm (rank 0 writes at the end)."""
+
+    def __init__(self, path: Path, length_um: float, comm=MPI.COMM_WORLD):
+        self.path, self.L_um, self.rank0 = path, length_um, comm.rank == 0
+        self.profiles = []
+
+    def add(self, t_s: float, profile: np.ndarray) -> None:
+        self.profiles.append((t_s, profile))
+
+    def close(self) -> None:
+        if not self.rank0:
+            return
+        with open(self.path, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["t_s", "X_um", "x_um", "y_um", "uy_um"])
+            for t, prof in self.profiles:
+                for row in prof:
+                    w.writerow([f"{t:.8g}"] + [f"{v * self.L_um:.8g}" for v in row])

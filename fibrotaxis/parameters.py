@@ -1,4 +1,6 @@
-"""SI scene → the paper's dimensionless numbers and the scaled inputs of the weak forms.
+"""SI scene → the paper's dimensionless numbers and the scaled inputs of the weak forms, one
+typed block each (`FluidParams`, `PhaseFieldParams`, `WettingParams`, `SolidParams`,
+`FiberParams`, `GeometryParams`, `InflowParams`, `StepParams`): every unit conversion is here.
 
 Units (paper, "Dimensionless governing equations"): length R (droplet radius; the tube radius
 for the capillary tube), time η₁R/γ, mass ρR³. Hence velocity U = γ/η₁ and stress ρU².
@@ -29,11 +31,14 @@ Pure Python: no dolfinx.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
+from typing import NamedTuple
 
 from .scene import Scene
 
-__all__ = ["Dimensionless", "dimensionless", "fiber_direction", "EIGHT"]
+__all__ = ["Dimensionless", "dimensionless", "fiber_direction", "EIGHT", "Profile", "FluidParams",
+           "PhaseFieldParams", "WettingParams", "SolidParams", "FiberParams", "GeometryParams",
+           "InflowParams", "StepParams"]
 
 #: the eight numbers the paper characterises the coupled problem with
 EIGHT = ("Oh", "eta_hat", "Cn", "Pe", "zeta", "Upsilon", "nu", "k2")
@@ -45,6 +50,104 @@ def fiber_direction(family: dict, dim: int) -> tuple[float, ...]:
         return tuple(float(x) for x in family["direction"])
     b = math.radians(family["beta_deg"])
     return (math.cos(b), math.sin(b)) + (0.0,) * (dim - 2)
+
+
+class Profile(NamedTuple):
+    """A modulus linear in x between the box's ends (a stiffness gradient): its two end values."""
+
+    left: float
+    right: float
+
+
+@dataclass(frozen=True)
+class FluidParams:
+    """The momentum equation: the viscosity η* (Oh² in the droplet units, ν_f/(U D) = 1/Re in
+    the channel's)."""
+
+    viscosity: float
+
+
+@dataclass(frozen=True)
+class PhaseFieldParams:
+    """Cahn–Hilliard: the surface tension Oh², the viscosity ratio η̂ = η₁/η₂, the interface
+    width Cn and the Péclet number Pe (the mobility 1/Pe)."""
+
+    Oh2: float
+    eta_hat: float
+    Cn: float
+    Pe: float
+    mobility: float
+
+
+@dataclass(frozen=True)
+class WettingParams:
+    """The wall condition: cos θ of the equilibrium angle, and the wall mobility D_w/η₁
+    (0.0 for the static condition)."""
+
+    cos_theta: float
+    wall_mobility: float
+
+
+@dataclass(frozen=True)
+class SolidParams:
+    """The solid in the stress unit (ρU², the channel's ρ_f Ū²): density ratio ρₛ*, shear
+    modulus μ* and the neo-Hookean bulk modulus κ* or the St. Venant–Kirchhoff Lamé λ* (the
+    other None), each a `Profile` when E varies; gravity g* (channel only) and the layer's
+    thickness (droplet scenes only), else None."""
+
+    rho_s: float
+    mu: float | Profile
+    kappa: float | Profile | None
+    lmbda: float | Profile | None
+    gravity: tuple[float, ...] | None
+    thickness: float | None
+
+
+@dataclass(frozen=True)
+class FiberParams:
+    """One fiber family: k₁* in the stress unit, k₂, the unit direction d in the reference
+    configuration, the tension switch's width, and its Υ (None without a fluid)."""
+
+    k1: float
+    k2: float
+    direction: tuple[float, ...]
+    switch_delta: float
+    Upsilon: float | None
+
+
+@dataclass(frozen=True)
+class GeometryParams:
+    """Lengths in the length unit; None where the scene has no such object."""
+
+    box: tuple[float, ...]
+    h_interface: float
+    h_far: float
+    droplet_x0: float | None = None
+    interface_x0: float | None = None
+    cylinder_centre: tuple[float, ...] | None = None
+    cylinder_radius: float | None = None
+    flag_size: tuple[float, ...] | None = None
+
+
+@dataclass(frozen=True)
+class InflowParams:
+    """The inflow's mean velocity (tube: Ca = V̄/U; channel: Ū/U) and the channel's start-up
+    ramp in time units (0.0: none)."""
+
+    mean_velocity: float
+    ramp: float = 0.0
+
+
+@dataclass(frozen=True)
+class StepParams:
+    """Time step and end time in the time unit (absent for a steady scene)."""
+
+    dt: float
+    t_end: float
+
+
+#: the blocks of scaled inputs, in the order `describe()` prints them
+BLOCKS = ("geometry", "fluid", "phase", "wetting", "solid", "fibers", "inflow", "steps")
 
 
 @dataclass(frozen=True)
@@ -65,8 +168,15 @@ class Dimensionless:
     Upsilon: float | None
     nu: float | None
     k2: float | None
-    # scaled inputs of the forms (lengths in R, times in η₁R/γ, stresses in ρU²)
-    scaled: dict = field(default_factory=dict)
+    # scaled inputs of the forms, per block (lengths in R, times in η₁R/γ, stresses in ρU²)
+    geometry: GeometryParams | None = None
+    fluid: FluidParams | None = None
+    phase: PhaseFieldParams | None = None
+    wetting: WettingParams | None = None
+    solid: SolidParams | None = None
+    fibers: tuple[FiberParams, ...] = ()
+    inflow: InflowParams | None = None
+    steps: StepParams | None = None
     # a scene's own characteristic numbers besides the paper's eight (the channel's Re, ...)
     numbers: dict = field(default_factory=dict)
     units: str = ""
@@ -75,10 +185,8 @@ class Dimensionless:
         return {k: getattr(self, k) for k in EIGHT}
 
     def as_dict(self) -> dict:
-        d = asdict(self)
-        if isinstance(d["zeta"], tuple):
-            d["zeta"] = list(d["zeta"])
-        return d
+        """JSON-ready: the blocks as nested dicts, tuples as lists."""
+        return _lists(asdict(self))
 
     def describe(self) -> str:
         """Human-readable table, in the paper's notation."""
@@ -89,11 +197,29 @@ class Dimensionless:
         else:
             rows = [f"  {names[k]:<16} {_fmt(v)}" for k, v in self.eight().items()]
         rows.append(f"  scales: {self.units}")
-        for k, v in self.scaled.items():
-            if k in ("fibers",):
-                continue
-            rows.append(f"  {k:<16} {_fmt(v)}")
+        inputs = [(f"{label}.{f.name}", getattr(params, f.name))
+                  for label, params in self._blocks() for f in fields(params)
+                  if getattr(params, f.name) is not None]
+        width = max([16] + [len(k) for k, _ in inputs])
+        rows += [f"  {k:<{width}} {_fmt(v)}" for k, v in inputs]
         return "\n".join(rows)
+
+    def _blocks(self):
+        """(label, params) of each block present, fiber families as fibers[i]."""
+        for name in BLOCKS:
+            value = getattr(self, name)
+            if name == "fibers":
+                yield from ((f"fibers[{i}]", fam) for i, fam in enumerate(value))
+            elif value is not None:
+                yield name, value
+
+
+def _lists(v):
+    if isinstance(v, dict):
+        return {k: _lists(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_lists(x) for x in v]
+    return v
 
 
 def _fmt(v) -> str:
@@ -104,24 +230,61 @@ def _fmt(v) -> str:
     return f"{v:.6g}" if isinstance(v, float) else str(v)
 
 
-def _solid_moduli(sol: dict, stress: float) -> dict:
-    """Shear and bulk moduli (and Lamé's λ for St. Venant–Kirchhoff) in the stress unit,
-    per end of the profile when E varies."""
+def _per_end(values: list):
+    """One value, or the (left, right) `Profile` of a linear E profile."""
+    return values[0] if len(values) == 1 else Profile(*values)
+
+
+def _solid(sol: dict, stress: float, rho: float, gravity=None, thickness=None) -> SolidParams:
+    """Density ratio, shear and bulk moduli (or Lamé's λ for St. Venant–Kirchhoff) in the stress
+    unit, per end of the profile when E varies."""
     nu = sol["nu"]
     Es = (sol["E"],) if sol["E"] is not None else (sol["E_left"], sol["E_right"])
-    one = lambda values: values[0] if len(values) == 1 else values  # noqa: E731
-    out = {"mu_s": one([E / (2 * (1 + nu)) / stress for E in Es])}
+    mu = _per_end([E / (2 * (1 + nu)) / stress for E in Es])
+    kappa = lmbda = None
     if sol["material"] == "saint_venant_kirchhoff":
-        out["lambda_s"] = one([E * nu / ((1 + nu) * (1 - 2 * nu)) / stress for E in Es])
+        lmbda = _per_end([E * nu / ((1 + nu) * (1 - 2 * nu)) / stress for E in Es])
     else:
-        out["kappa_s"] = one([E / (3 * (1 - 2 * nu)) / stress for E in Es])
-    return out
+        kappa = _per_end([E / (3 * (1 - 2 * nu)) / stress for E in Es])
+    return SolidParams(rho_s=sol["rho_s"] / rho, mu=mu, kappa=kappa, lmbda=lmbda,
+                       gravity=gravity, thickness=thickness)
 
 
-def _times(num: dict, time: float, scaled: dict) -> None:
-    if not num["steady"]:
-        scaled["dt"] = num["dt"] / time
-        scaled["t_end"] = num["t_end"] / time
+def _fibers(s: Scene, stress: float) -> tuple[FiberParams, ...]:
+    """The fiber families, k₁ in the stress unit, with their Υ = k₁ η₁²/(ρ₀ˢ γ²) (a fluid's)."""
+    families = s.fiber_families if s.uses("fibers") else []
+    sol, f = s["solid"], s["fluid"] if "fluid" in s else None
+    out = []
+    for fam in families:
+        U_fam = fam["k1"] * f["eta1"] ** 2 / (sol["rho_s"] * f["gamma"] ** 2) if f is not None else None
+        out.append(FiberParams(k1=fam["k1"] / stress, k2=fam["k2"],
+                               direction=fiber_direction(fam, s.dim),
+                               switch_delta=fam["switch_delta"], Upsilon=U_fam))
+    return tuple(out)
+
+
+def _phase_field(s: Scene, R: float, Oh: float, eta_hat: float) -> PhaseFieldParams:
+    num = s["numerics"]
+    Cn = num["eps"] / R
+    Pe = R**2 / (num["M"] * s["fluid"]["eta1"])
+    return PhaseFieldParams(Oh2=Oh**2, eta_hat=eta_hat, Cn=Cn, Pe=Pe, mobility=1.0 / Pe)
+
+
+def _wetting(s: Scene) -> WettingParams:
+    w = s["wetting"]
+    # D_w [Pa s] enters the dynamic wall condition like a viscosity: scaled by eta1
+    mobility = w["D_w"] / s["fluid"]["eta1"] if w["D_w"] > 0 else 0.0
+    return WettingParams(cos_theta=math.cos(math.radians(w["theta_deg"])), wall_mobility=mobility)
+
+
+def _steps(num: dict, time: float) -> StepParams | None:
+    if num["steady"]:
+        return None
+    return StepParams(dt=num["dt"] / time, t_end=num["t_end"] / time)
+
+
+def _scaled(values, unit: float) -> tuple[float, ...]:
+    return tuple(x / unit for x in values)
 
 
 def channel(scene: Scene) -> Dimensionless:
@@ -134,30 +297,36 @@ def channel(scene: Scene) -> Dimensionless:
     velocity = U_mean if U_mean > 0 else math.sqrt(math.hypot(*g) * D)
     time, stress = D / velocity, rho * velocity**2
     sizes = s.mesh_sizes()
-    scaled = {"box": [x / D for x in geo["box"]],
-              "cylinder_centre": [x / D for x in geo["cylinder_centre"]],
-              "cylinder_radius": geo["cylinder_radius"] / D,
-              "flag_size": [x / D for x in geo["flag_size"]],
-              "viscosity": nu_f / (velocity * D),
-              "inflow_mean_velocity": U_mean / velocity,
-              "inflow_ramp": s["inflow"]["ramp_s"] / time,
-              "h_interface": sizes["h_interface"] / D, "h_far": sizes["h_far"] / D}
+    geometry = GeometryParams(box=_scaled(geo["box"], D), h_interface=sizes["h_interface"] / D,
+                              h_far=sizes["h_far"] / D,
+                              cylinder_centre=_scaled(geo["cylinder_centre"], D),
+                              cylinder_radius=geo["cylinder_radius"] / D,
+                              flag_size=_scaled(geo["flag_size"], D))
+    inflow = InflowParams(mean_velocity=U_mean / velocity, ramp=s["inflow"]["ramp_s"] / time)
     numbers = {"Re": U_mean * D / nu_f}
-    nu = None
+    nu = solid = None
     if s.uses("solid"):
         sol = s["solid"]
         nu = sol["nu"]
-        scaled.update(_solid_moduli(sol, stress), rho_s=sol["rho_s"] / rho,
-                      gravity=[x * D / velocity**2 for x in g])
+        solid = _solid(sol, stress, rho, gravity=tuple(x * D / velocity**2 for x in g))
         numbers.update(beta=sol["rho_s"] / rho, nu_s=nu, mu_s_Pa=sol["E"] / (2 * (1 + nu)))
         if U_mean > 0:
             numbers["Ae"] = sol["E"] / (rho * U_mean**2)
-    _times(s["numerics"], time, scaled)
     units = (f"D = {D:.4g} m, U = {'Ubar' if U_mean > 0 else 'sqrt(|g| D)'} = {velocity:.4g} m/s, "
              f"t0 = D/U = {time:.4g} s, stress rho_f U^2 = {stress:.4g} Pa")
     return Dimensionless(length=D, time=time, velocity=velocity, stress=stress, Oh=None,
                          eta_hat=None, Cn=None, Pe=None, zeta=None, Upsilon=None, nu=nu, k2=None,
-                         scaled=scaled, numbers=numbers, units=units)
+                         geometry=geometry, fluid=FluidParams(viscosity=nu_f / (velocity * D)),
+                         solid=solid, inflow=inflow, steps=_steps(s["numerics"], time),
+                         numbers=numbers, units=units)
+
+
+def _droplet_geometry(s: Scene, R: float) -> GeometryParams:
+    sizes = s.mesh_sizes()
+    return GeometryParams(box=_scaled(s["geometry"]["box"], R),
+                          h_interface=sizes["h_interface"] / R, h_far=sizes["h_far"] / R,
+                          droplet_x0=s["droplet"]["x0"] / R if "droplet" in s else None,
+                          interface_x0=s["interface"]["x0"] / R if "interface" in s else None)
 
 
 def dimensionless(scene: Scene) -> Dimensionless:
@@ -167,9 +336,8 @@ def dimensionless(scene: Scene) -> Dimensionless:
     if geo["kind"] == "turek_hron":
         return channel(scene)
     R = s["droplet"]["R"] if "droplet" in s else geo["box"][1]
-    scaled: dict = {"box": [x / R for x in geo["box"]]}
 
-    Oh = eta_hat = Cn = Pe = None
+    Oh = eta_hat = fluid = None
     if "fluid" in s:
         f = s["fluid"]
         gamma, rho, eta1 = f["gamma"], f["rho"], f["eta1"]
@@ -177,21 +345,16 @@ def dimensionless(scene: Scene) -> Dimensionless:
         eta_hat = eta1 / f["eta2"]
         velocity = gamma / eta1
         stress = rho * velocity**2
-        scaled["viscosity"] = Oh**2
+        fluid = FluidParams(viscosity=Oh**2)
     else:  # solid only: the solid's own scales (shear wave over R); no fluid numbers
         E = s["solid"]["E"] or s["solid"]["E_left"]
         rho, velocity = s["solid"]["rho_s"], math.sqrt(E / s["solid"]["rho_s"])
         stress = rho * velocity**2
     time = R / velocity
+    phase = _phase_field(s, R, Oh, eta_hat) if s.uses("cahn_hilliard") else None
 
-    if s.uses("cahn_hilliard"):
-        Cn = num["eps"] / R
-        Pe = R**2 / (num["M"] * s["fluid"]["eta1"])
-        scaled["eps"] = Cn
-        scaled["mobility"] = 1.0 / Pe
-        scaled["surface_tension"] = Oh**2
-
-    zeta = nu = Upsilon = k2 = None
+    zeta = nu = Upsilon = k2 = solid = None
+    fibers: tuple[FiberParams, ...] = ()
     if s.uses("solid"):
         sol = s["solid"]
         nu = sol["nu"]
@@ -199,38 +362,18 @@ def dimensionless(scene: Scene) -> Dimensionless:
         if "fluid" in s:  # ζ compares capillarity with elasticity: undefined without a fluid
             zetas = tuple(s["fluid"]["gamma"] / (E * R) for E in Es)
             zeta = zetas[0] if len(zetas) == 1 else zetas
-        scaled.update(_solid_moduli(sol, stress))  # in the stress unit rho U^2
-        scaled["rho_s"] = sol["rho_s"] / rho
-        scaled["solid_thickness"] = geo["solid_thickness"] / R
-        families = s.fiber_families if s.uses("fibers") else []
-        if "fluid" in s:
             Upsilon = 0.0
-        fibers = []
-        for fam in families:
-            U_fam = fam["k1"] * s["fluid"]["eta1"] ** 2 / (sol["rho_s"] * s["fluid"]["gamma"] ** 2) \
-                if "fluid" in s else None
-            fibers.append({"k1": fam["k1"] / stress, "k2": fam["k2"], "Upsilon": U_fam,
-                           "direction": list(fiber_direction(fam, s.dim)),
-                           "switch_delta": fam["switch_delta"]})
+        solid = _solid(sol, stress, rho, thickness=geo["solid_thickness"] / R)
+        fibers = _fibers(s, stress)
         if fibers:
-            Upsilon, k2 = fibers[0]["Upsilon"], fibers[0]["k2"]
-            scaled["fibers"] = fibers
+            Upsilon, k2 = fibers[0].Upsilon, fibers[0].k2
 
-    if "droplet" in s:
-        scaled["droplet_x0"] = s["droplet"]["x0"] / R
-    if "interface" in s:
-        scaled["interface_x0"] = s["interface"]["x0"] / R
-    if "inflow" in s:
-        scaled["inflow_mean_velocity"] = s["inflow"]["Ca"]  # Vbar / U = Ca exactly
-    if "wetting" in s and s["wetting"]["D_w"] > 0:
-        # D_w [Pa s] enters the dynamic wall condition like a viscosity: scaled by eta1
-        scaled["wall_mobility"] = s["wetting"]["D_w"] / s["fluid"]["eta1"]
-    _times(num, time, scaled)
-    sizes = s.mesh_sizes()
-    scaled["h_interface"] = sizes["h_interface"] / R
-    scaled["h_far"] = sizes["h_far"] / R
     units = (f"R = {R:.4g} m, t0 = eta1 R/gamma = {time:.4g} s, U = gamma/eta1 = {velocity:.4g} m/s"
              if "fluid" in s else f"R = {R:.4g} m, U = sqrt(E/rho_s) = {velocity:.4g} m/s")
+    Cn, Pe = (phase.Cn, phase.Pe) if phase else (None, None)
+    inflow = InflowParams(mean_velocity=s["inflow"]["Ca"]) if "inflow" in s else None  # V̄/U = Ca
     return Dimensionless(length=R, time=time, velocity=velocity, stress=stress, Oh=Oh,
                          eta_hat=eta_hat, Cn=Cn, Pe=Pe, zeta=zeta, Upsilon=Upsilon, nu=nu, k2=k2,
-                         scaled=scaled, units=units)
+                         geometry=_droplet_geometry(s, R), fluid=fluid, phase=phase,
+                         wetting=_wetting(s) if "wetting" in s else None, solid=solid,
+                         fibers=fibers, inflow=inflow, steps=_steps(num, time), units=units)

@@ -11,7 +11,7 @@ from . import compat  # first: loads VTK before dolfinx (see compat)
 from fibrotaxis.meshes import tags as T
 
 __all__ = ["mesh_picture", "final_state_picture", "history_plots", "interface_plot",
-           "channel_history_plot"]
+           "channel_history_plot", "run_pictures"]
 
 # headless: render through EGL (Mesa), never an X server (see the README's set-up notes)
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
@@ -71,28 +71,33 @@ def mesh_picture(meshdata, path: str | Path, title: str = "") -> Path:
     return path
 
 
-def final_state_picture(model, path, magnify: float = 10.0, fibers=()) -> Path:
+#: the deformation drawn in final.png, times u: the ridges (a few µm on a 50 µm layer) show
+MAGNIFY = 10.0
+
+
+def final_state_picture(problem, path, magnify: float = MAGNIFY, fibers=()) -> Path:
     """The paper's view of a run: the mesh deformed by `magnify` × u, the fluid coloured by c,
     the solid by u_y, the c = 1/2 iso-line, the fiber directions as arrows (serial)."""
     import pyvista
     from dolfinx import fem
 
-    mesh = model.mesh
+    mesh = problem.mesh
+    deformable = problem.scene.uses("solid")
     d = mesh.geometry.dim
     P1 = compat.function_space(mesh, "Lagrange", 1)
     P1v = compat.function_space(mesh, "Lagrange", 1, (d,))
     grid = pyvista.UnstructuredGrid(*compat.vtk_mesh(P1))
     c = fem.Function(P1)
-    c.interpolate(model.field("c"))
+    c.interpolate(problem.field("c"))
     grid.point_data["c"] = c.x.array.real
     u = np.zeros((grid.n_points, 3))
-    if model.solid:
+    if deformable:
         uh = fem.Function(P1v)
-        uh.interpolate(model.field("u"))
+        uh.interpolate(problem.field("u"))
         u[:, :d] = uh.x.array.reshape(-1, d)
-    grid.point_data["u_y"] = u[:, 1] * model.dimless.length * 1e6
+    grid.point_data["u_y"] = u[:, 1] * problem.dimless.length * 1e6
     grid.points[:] = grid.points + magnify * u
-    ct = model.md.cell_tags
+    ct = problem.meshdata.cell_tags
     marker = np.zeros(grid.n_cells, dtype=np.int32)
     drawn = ct.indices < grid.n_cells
     marker[ct.indices[drawn]] = ct.values[drawn]
@@ -101,13 +106,13 @@ def final_state_picture(model, path, magnify: float = 10.0, fibers=()) -> Path:
     bar = dict(vertical=False, width=0.35, height=0.05, position_y=0.9)
     plotter.add_mesh(fluid, scalars="c", cmap="Blues", clim=[0, 1], show_scalar_bar=True,
                      scalar_bar_args=dict(bar, title="c", position_x=0.08))
-    if model.solid:
+    if deformable:
         solid = grid.extract_cells(np.flatnonzero(marker == T.SOLID))
         plotter.add_mesh(solid, scalars="u_y", cmap="coolwarm", show_scalar_bar=True,
                          scalar_bar_args=dict(bar, title=f"u_y [um] (drawn x{magnify:g})",
                                               position_x=0.55))
     plotter.add_mesh(fluid.contour([0.5], scalars="c"), color="black", line_width=3)
-    spec = model.md.spec
+    spec = problem.meshdata.spec
     for direction in fibers:
         start = np.array([0.05 * spec.box[0], 0.5 * spec.solid_thickness, 0.0])
         vec = np.zeros(3)
@@ -115,8 +120,8 @@ def final_state_picture(model, path, magnify: float = 10.0, fibers=()) -> Path:
         plotter.add_mesh(pyvista.Arrow(start=start, direction=vec,
                                        scale=0.6 * spec.solid_thickness / max(abs(vec[1]), 0.3)),
                          color="black")
-    t_s = model.ga.t * model.dimless.time
-    plotter.add_text(f"{model.scene.name}: t = {t_s:.4g} s", font_size=10)
+    t_s = problem.ga.t * problem.dimless.time
+    plotter.add_text(f"{problem.scene.name}: t = {t_s:.4g} s", font_size=10)
     plotter.view_xy()
     plotter.camera.tight(padding=0.02)
     path = Path(path)
@@ -128,7 +133,7 @@ def final_state_picture(model, path, magnify: float = 10.0, fibers=()) -> Path:
 def history_plots(rows, columns, path) -> Path:
     """Velocity, apparent angles and triple-point displacements against time (matplotlib)."""
     import matplotlib.pyplot as plt
-    data = {name: np.array([r[i] for r in rows]) for i, name in enumerate(columns)}
+    data = {name: np.array([r[name] for r in rows]) for name in columns}
     t = data["t_s"]
     fig, ax = plt.subplots(3, 1, figsize=(6, 8), sharex=True)
     ax[0].plot(t[1:], data["v_um_per_s"][1:])
@@ -156,7 +161,7 @@ def history_plots(rows, columns, path) -> Path:
 def channel_history_plot(rows, columns, path, against: str = "t_s") -> Path:
     """The Turek–Hron channel: tip displacement and forces against time or the load."""
     import matplotlib.pyplot as plt
-    data = {name: np.array([r[i] for r in rows]) for i, name in enumerate(columns)}
+    data = {name: np.array([r[name] for r in rows]) for name in columns}
     x = data[against]
     fig, ax = plt.subplots(3, 1, figsize=(6, 8), sharex=True)
     for i, (names, label) in enumerate(((["ux_A_m", "uy_A_m"], "tip displacement [m]"),
@@ -188,3 +193,17 @@ def interface_plot(profiles, path, length_um: float) -> Path:
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return Path(path)
+
+
+def run_pictures(problem, recorder, interface, out: Path) -> None:
+    """The pictures of a run's output folder (rank 0; final.png in serial only)."""
+    out = Path(out)
+    if problem.scene["geometry"]["kind"] == "turek_hron":
+        channel_history_plot(recorder.rows, recorder.columns, out / "history.png",
+                             against="load" if problem.steady else "t_s")
+        return
+    history_plots(recorder.rows, recorder.columns, out / "history.png")
+    interface_plot(interface.profiles, out / "interface.png", recorder.d.length * 1e6)
+    if problem.mesh.comm.size == 1:
+        final_state_picture(problem, out / "final.png",
+                            fibers=[f.direction for f in problem.dimless.fibers])

@@ -25,7 +25,10 @@ import dolfinx.fem.petsc
 from . import compat
 from .genalpha import is_mixed
 
-__all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "field_dofs"]
+__all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "field_dofs", "LU_OPTIONS"]
+
+#: a direct solve by MUMPS' LU (PETSc options)
+LU_OPTIONS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
 
 _REASONS = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if isinstance(v, int)}
 
@@ -39,8 +42,7 @@ class NewtonOptions:
     prefix: str = "fibrotaxis_"
     #: defaults for the PETSc options database (under `prefix`); user settings win
     petsc: dict = field(default_factory=lambda: {
-        "snes_type": "newtonls", "snes_linesearch_type": "bt", "ksp_type": "preonly",
-        "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"})
+        "snes_type": "newtonls", "snes_linesearch_type": "bt", **LU_OPTIONS})
 
 
 @dataclass

@@ -1,6 +1,6 @@
-"""Steady states by Newton with continuation in the load. Generic: it needs a problem with
-`set_load(λ)` (the loads scaled by λ ∈ (0, 1]) and `solve_steady()` (Newton from the last
-accepted state, returning a NewtonResult; the state restored on failure).
+"""Steady states by Newton with continuation in the load. Generic: it drives a Newton solver on
+an integrator's unknown (`GeneralizedAlpha`, whose rates stay zero: the steady residual) and a
+`set_load(λ)` callback (the loads scaled by λ ∈ (0, 1]).
 
 The full load is tried first. When Newton fails, the increment from the last converged load is
 halved (at most `max_halvings` times in a row); after a success it doubles again, capped by what
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .stepping import StepFailure
+from .stepping import StepFailure, attempt
 
 
 @dataclass
@@ -22,29 +22,31 @@ class ContinuationReport:
     loads: list = field(default_factory=list)
 
 
-def continuation(problem, on_step=None, max_halvings: int = 8) -> ContinuationReport:
-    """Reach λ = 1. `on_step(problem, result, load)` after every accepted solve."""
+def continuation(ga, solver, set_load, on_step=None, max_halvings: int = 8) -> ContinuationReport:
+    """Reach λ = 1 by Newton from the last converged state; accept each converged solve as the
+    state (`ga.commit()`). `on_step(result, load)` after every accepted solve."""
     report = ContinuationReport()
     load, increment, halvings = 0.0, 1.0, 0
     while load < 1.0:
         target = min(1.0, load + increment)
-        problem.set_load(target)
-        result = problem.solve_steady()
+        set_load(target)
+        result = attempt(ga, solver)
         report.newton_iterations += result.iterations
         if not result.converged:
             report.rejected += 1
             halvings += 1
             if halvings > max_halvings:
-                problem.set_load(load)
+                set_load(load)
                 raise StepFailure(f"steady solve stopped at load {load:.4g}: Newton failed "
                                   f"{halvings} times down to the increment {increment:.3g} "
                                   f"({result.reason}); last converged state kept")
             increment /= 2
             continue
+        ga.commit()
         load, halvings = target, 0
         report.steps += 1
         report.loads.append(load)
         if on_step is not None:
-            on_step(problem, result, load)
+            on_step(result, load)
         increment = 2 * increment
     return report

@@ -1,7 +1,8 @@
-"""Time marching with retry-on-failure, at fixed steps or error-controlled ones. Generic: it needs
-a stepper with `ga` (a GeneralizedAlpha) and `solver` (its Newton solver), and calls its
-`set_time(t)` (time-dependent data at t_{n+1}) before each attempt when it has one; it knows no
-physics.
+"""Time marching with retry-on-failure, at fixed steps or error-controlled ones. Generic: it
+drives an integrator (`GeneralizedAlpha`: stages, updates, the error estimate) and a nonlinear
+solver (anything with `solve() -> NewtonResult` on the integrator's unknown), and calls
+`set_time(t)` (time-dependent data at t_{n+1}) before each attempt when given one; it knows no
+physics. One loop serves both step policies.
 
 Fixed steps (`FixedSteps`): a geometric start-up ramp from `start_fraction` Δt, doubling to Δt
 (a non-equilibrium start does not converge with the full step).
@@ -34,6 +35,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+
+import numpy as np
 
 
 class StepFailure(RuntimeError):
@@ -145,19 +148,39 @@ class Adaptive:
         return self.dt_min
 
 
-def march(stepper, t_end: float, policy, on_step=None) -> MarchReport:
-    """Advance to t_end (dimensionless) with `policy` (FixedSteps or Adaptive);
-    `on_step(stepper, newton_result, Step)` after every accepted step."""
-    ga, report = stepper.ga, MarchReport()
+def attempt(ga, solver):
+    """Solve for y_{n+1} from the constant predictor y_n; y_n, ẏ_n untouched. On failure (or a
+    non-finite state) y is restored to y_n and `result.converged` is False."""
+    ga.restore()
+    result = solver.solve()
+    if not (result.converged and np.all(np.isfinite(ga.y.x.array))):
+        result.converged = False
+        ga.restore()
+    return result
+
+
+def step(ga, solver):
+    """One step of the current Δt: attempt it, and advance if it converged."""
+    result = attempt(ga, solver)
+    if result.converged:
+        ga.advance()
+    return result
+
+
+def march(ga, solver, t_end: float, policy, on_step=None, set_time=None) -> MarchReport:
+    """Advance `ga` to t_end (dimensionless) with `policy` (FixedSteps or Adaptive), solving
+    each step with `solver`; `set_time(t_{n+1})` before each attempt; `on_step(result, Step)`
+    after every accepted step."""
+    report = MarchReport()
     h = policy.first()
     while ga.t < t_end * (1 - 1e-12):
         rejections = 0
         while True:
             h = min(h, t_end - ga.t)
             ga.set_dt(h)
-            if hasattr(stepper, "set_time"):
-                stepper.set_time(ga.t + h)
-            result = ga.attempt(stepper.solver)
+            if set_time is not None:
+                set_time(ga.t + h)
+            result = attempt(ga, solver)
             report.newton_iterations += result.iterations
             if result.converged:
                 err = policy.error(ga.local_error()) if policy.adaptive else math.nan
@@ -180,7 +203,7 @@ def march(stepper, t_end: float, policy, on_step=None) -> MarchReport:
         report.steps += 1
         report.dts.append(h)
         if on_step is not None:
-            on_step(stepper, result, Step(h, err, rejections))
+            on_step(result, Step(h, err, rejections))
         h = policy.accepted(h, err, result.iterations)
     return report
 

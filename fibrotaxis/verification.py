@@ -21,6 +21,7 @@ from . import compat
 from .diagnostics import SolidBreakdown, solid_health
 from .genalpha import GeneralizedAlpha
 from .solver import NewtonOptions, NewtonSolver
+from .stepping import step
 from fibrotaxis.forms.kinematics import deformation_gradient
 from fibrotaxis.forms.solid import (FiberFamily, FiberReinforced, NeoHookean,
                                     bulk_shear_from_E_nu, first_piola, solid_momentum)
@@ -87,7 +88,7 @@ class Oscillator:
 
     def run(self, T: float) -> "Oscillator":
         for _ in range(round(T / float(self.ga.dt.value))):
-            if not self.ga.step(self.solver).converged:
+            if not step(self.ga, self.solver).converged:
                 raise RuntimeError("oscillator step did not converge")
         return self
 
@@ -113,7 +114,7 @@ def amplification_factor(rho_inf: float, lam_dt: float = -1e8) -> float:
     columns = []
     for y0, ydot0 in ((1.0, 0.0), (0.0, 1.0 / dt)):
         ga.y_n.x.array[:], ga.ydot_n.x.array[:] = y0, ydot0
-        if not ga.step(solver).converged:
+        if not step(ga, solver).converged:
             raise RuntimeError("stiff step did not converge")
         columns.append([ga.y_n.x.array[0], dt * ga.ydot_n.x.array[0]])
     return float(max(abs(np.linalg.eigvals(np.array(columns).T))))
@@ -124,7 +125,7 @@ def oscillator_energies(rho_inf, steps=200, dt=0.1) -> np.ndarray:
     osc = Oscillator(dt, rho_inf, damping=0.0)
     e0, out = osc.energy(), []
     for _ in range(steps):
-        osc.ga.step(osc.solver)
+        step(osc.ga, osc.solver)
         out.append(osc.energy() / e0)
     return np.array(out)
 
@@ -390,7 +391,7 @@ def oscillating_layer_energy(rho_inf, dt, steps, n=4, degree=2, amplitude=0.05, 
     e0 = fem.assemble_scalar(energy)
     out = []
     for _ in range(steps):
-        result = ga.step(solver)
+        result = step(ga, solver)
         if not result.converged:
             raise RuntimeError(f"oscillating layer step did not converge: {result}")
         out.append(fem.assemble_scalar(energy) / e0)

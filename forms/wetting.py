@@ -27,23 +27,27 @@ def wall_energy(c, cos_theta):
     return -cos_theta * (3 * c**2 - 2 * c**3)
 
 
-def wetting(c, s, cos_theta, Cn, ds, stretch=1.0, form="variational", c_dot=None, v=None,
-            wall_mobility=None, ale=None, regularisation=1e-8):
-    """The wall term of the μ equation (added to forms.phasefield.chemical_potential); with
-    ds None its integrand (to be restricted to a side of an interior facet first)."""
-    if form == "variational":
-        flux = 4.0 / Cn * c * (1 - c) * cos_theta              # ∇c·n of the wall energy
-    elif form == "gradient":
-        g = ale.grad(c)
-        flux = ufl.sqrt(ufl.inner(g, g) + regularisation**2) * cos_theta  # |∇c| cos θ (smooth at 0)
-    else:
-        raise ValueError(f"unknown wetting form {form!r}")
-    if wall_mobility is not None:
-        transport = c_dot + ufl.inner(v, ale.grad(c))
-        flux = flux - wall_mobility * transport                # dynamic: −D_w (∂t c + v·∇c)
+def energy_flux(c, cos_theta, Cn):
+    """∇c·n of the wall energy: (4/Cn) c(1 − c) cos θ (the variational wall condition)."""
+    return 4.0 / Cn * c * (1 - c) * cos_theta
+
+
+def gradient_flux(c, cos_theta, ale, regularisation=1e-8):
+    """The paper's ∇c·n = |∇ₓc| cos θ, |·| smoothed at 0 by `regularisation`."""
+    g = ale.grad(c)
+    return ufl.sqrt(ufl.inner(g, g) + regularisation**2) * cos_theta
+
+
+def relaxation_flux(c, c_dot, v, ale, wall_mobility):
+    """D_w* (∂t c + v·∇ₓc): what the dynamic wall condition subtracts from ∇c·n."""
+    return wall_mobility * (c_dot + ufl.inner(v, ale.grad(c)))
+
+
+def wall_term(flux, s, Cn, ale=None, stretch=1.0):
+    """The integrand (3/2) Cn (∇c·n) s |F t| [r] of the μ equation's wall term, for a given
+    ∇c·n = `flux` (integrate over the wall, or restrict to a side of an interior facet first)."""
     weight = 1.0 if ale is None or ale.radius is None else ale.radius
-    integrand = 1.5 * Cn * flux * s * stretch * weight
-    return integrand if ds is None else integrand * ds
+    return 1.5 * Cn * flux * s * stretch * weight
 
 
 def surface_stretch(F, N):

@@ -14,15 +14,10 @@ from dataclasses import dataclass, field
 
 import gmsh
 
+from fibrotaxis.geometry import Cap
+
 from . import _gmsh
 from . import tags as T
-
-
-@dataclass(frozen=True)
-class Cap:
-    """A droplet's initial circle (sphere in 3D): centre and radius."""
-    centre: tuple[float, ...]
-    radius: float
 
 
 @dataclass(frozen=True)

@@ -18,10 +18,8 @@ import numpy as np
 from petsc4py import PETSc
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
-from fibrotaxis import meshes, scene as sc
-from fibrotaxis.model import Model
+from fibrotaxis import observables as O, problem as P, scene as sc
 from fibrotaxis.output import say
-from fibrotaxis.parameters import dimensionless
 from fibrotaxis.stepping import march
 
 EVENTS = {"assembly": ("SNESFunctionEval", "SNESJacobianEval"),
@@ -48,14 +46,15 @@ def main():
         f"{'assembly':>9} {'LU':>7} {'other':>7} {'peak RSS/GiB':>12} {'v/(um/s)':>9}")
     for res in args.resolutions:
         s = sc.load(args.scene, DEFAULTS[args.scene] + args.overrides + [f"numerics.resolution={res}"])
-        d = dimensionless(s)
-        model = Model(s, meshes.from_scene(s, d.length), d)
-        model.set_initial_state()
+        problem = P.build(s)
+        d = problem.dimless
+        P.set_initial_state(problem)
+        solver = P.newton_solver(problem)
         track = []
         before = {k: seconds(v) for k, v in EVENTS.items()}
         t0 = time.perf_counter()
-        report = march(model, args.time, model.time_policy(),
-                       on_step=lambda m, r, _: track.append((m.ga.t, m.centroid()[0])))
+        report = march(problem.ga, solver, args.time, P.time_policy(problem),
+                       on_step=lambda r, _: track.append((problem.ga.t, O.centroid(problem)[0])))
         n = report.steps
         wall = (time.perf_counter() - t0) / n
         parts = {k: (seconds(v) - before[k]) / n for k, v in EVENTS.items()}
@@ -63,7 +62,7 @@ def main():
         t, x = np.array(track).T
         late = t >= t[-1] / 2
         velocity = np.polyfit(t[late], x[late], 1)[0] * d.velocity * 1e6
-        say(f"{res:<10} {model.W.dofmap.index_map.size_global:8d} {n:5d} "
+        say(f"{res:<10} {problem.fields.W.dofmap.index_map.size_global:8d} {n:5d} "
             f"{report.newton_iterations / n:11.2f} {wall:7.3f} {parts['assembly']:9.3f} "
             f"{parts['factorisation']:7.3f} {wall - sum(parts.values()):7.3f} {rss:12.2f} "
             f"{velocity:9.3g}   (rejected {report.rejected}; the first step includes the JIT)")

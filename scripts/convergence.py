@@ -35,7 +35,8 @@ import numpy as np
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
 from fibrotaxis import scene as sc
 from fibrotaxis.output import say
-from fibrotaxis.run import mean_velocity, run_scene
+from fibrotaxis.record import mean_velocity
+from fibrotaxis.run import run_scene
 
 QUIET = ["outputs.fields=false", "outputs.pictures=false"]
 DEFAULTS = {"fig3": ["numerics.eps=40e-6"], "rigid_droplet": ["numerics.M=2e-9",

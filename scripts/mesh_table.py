@@ -11,7 +11,8 @@ import time
 from mpi4py import MPI
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
-from fibrotaxis import meshes, scene
+from fibrotaxis import scene
+from fibrotaxis.meshing import build_mesh
 from fibrotaxis.output import say
 from fibrotaxis.parameters import dimensionless
 
@@ -28,7 +29,7 @@ def main() -> None:
         for res in args.resolutions:
             s = scene.load(name, {"numerics.resolution": res})
             t0 = time.perf_counter()
-            md = meshes.from_scene(s, dimensionless(s).length, MPI.COMM_WORLD)
+            md = build_mesh(s, dimensionless(s).length, MPI.COMM_WORLD)
             wall = time.perf_counter() - t0
             top = md.mesh.topology
             h = s.mesh_sizes()["h_interface"]

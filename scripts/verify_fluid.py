@@ -13,7 +13,7 @@ import argparse
 import math
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
-from fibrotaxis import fluid_verification as FV
+from fibrotaxis import fluid_verification as FV, observables as O
 from fibrotaxis.output import say
 
 
@@ -33,7 +33,7 @@ def main():
             dp, R_eq = FV.laplace_pressure(r), FV.droplet_radius(r)
             error[eps, res] = abs(1 - dp * R_eq)
             say(f"  Cn = {eps / 160e-6:.4g} {res:<7} dp = {dp:.5f}  R_eq = {R_eq:.5f}  dp R_eq = "
-                f"{dp * R_eq:.5f}  max|v| = {r.model.max_speed():.3e}  mass drift {r.mass_drift:.1e}")
+                f"{dp * R_eq:.5f}  max|v| = {O.max_speed(r.problem):.3e}  mass drift {r.mass_drift:.1e}")
     rate = lambda a, b, ratio: f"{math.log(a / b) / math.log(ratio):.2f}"  # noqa: E731
     for eps in cahn if len(resolutions) > 1 else []:
         say(f"    Cn = {eps / 160e-6:.4g}, observed rate of 1 - dp R_eq in h: " + ", ".join(
@@ -41,10 +41,10 @@ def main():
     say("\nparasitic currents, free droplet (coarse, t = 8): max |v| eta1/gamma")
     for form in ("korteweg", "potential"):
         r = FV.free_droplet(capillary_force=form)
-        say(f"  {form:<10} all {r.model.max_speed():.3e}  liquid {r.model.max_speed('liquid'):.3e}"
+        say(f"  {form:<10} all {O.max_speed(r.problem):.3e}  liquid {O.max_speed(r.problem, 'liquid'):.3e}"
             f"  energy rise {r.energy_increase:.1e}")
     say("\nflat interface (potential form): max |v| at t = 5, 20")
-    say("  " + ", ".join(f"{FV.flat_interface(t_end=t).model.max_speed():.3e}" for t in (5.0, 20.0)))
+    say("  " + ", ".join(f"{O.max_speed(FV.flat_interface(t_end=t).problem):.3e}" for t in (5.0, 20.0)))
     say(f"\nsessile droplet started at 90 deg (Cn = 0.125, t = {FV.SESSILE_T_END:g}), measured angle"
         " (error) [change over the last 2 time units]:")
     worst = {res: 0.0 for res in resolutions}

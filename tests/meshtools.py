@@ -7,6 +7,7 @@ from mpi4py import MPI
 
 from fibrotaxis import meshes, scene
 from fibrotaxis.meshes import tags as T
+from fibrotaxis.meshing import build_mesh
 from fibrotaxis.parameters import dimensionless
 
 #: cheap variants of the built-in scenes, for CI (eps widened so the mesh stays small)
@@ -36,7 +37,7 @@ def load(kind: str):
 
 def build(kind: str, comm=MPI.COMM_WORLD):
     s = load(kind)
-    return s, meshes.from_scene(s, dimensionless(s).length, comm)
+    return s, build_mesh(s, dimensionless(s).length, comm)
 
 
 def measure(md, what: str, tag: int) -> float:

@@ -10,7 +10,8 @@ import pytest
 
 from fibrotaxis import scene
 from fibrotaxis.diagnostics import energy_budget
-from fibrotaxis.run import COLUMNS, run_scene
+from fibrotaxis.record import DROPLET_COLUMNS as COLUMNS
+from fibrotaxis.run import run_scene
 
 CHEAP = {"numerics.eps": 40e-6, "numerics.dt": 5e-3, "outputs.every": 5,
          "numerics.time_stepping": "fixed"}

@@ -9,7 +9,8 @@ import pytest
 from fibrotaxis import fluid_verification as FV
 from fibrotaxis import scene
 from fibrotaxis.run import run_scene
-from fibrotaxis.stepping import StepFailure
+from fibrotaxis import observables as O, problem as P
+from fibrotaxis.stepping import StepFailure, step
 
 
 @pytest.fixture(scope="module")
@@ -29,8 +30,8 @@ def test_potential_force_has_small_parasitic_currents(free_korteweg):
     """max |v| η₁/γ at rest: the Korteweg form keeps ~0.15 at the interface on P1 phase fields
     (second order in h at fixed eps); c∇μ brings it down 60×, and it keeps decaying."""
     potential = FV.free_droplet(capillary_force="potential")
-    korteweg = free_korteweg.model.max_speed()
-    assert potential.model.max_speed() < 5e-3 < korteweg < 0.3
+    korteweg = O.max_speed(free_korteweg.problem)
+    assert O.max_speed(potential.problem) < 5e-3 < korteweg < 0.3
     assert potential.mass_drift < 1e-10 and potential.energy_increase == 0.0
 
 
@@ -39,7 +40,7 @@ def test_flat_interface_stays_at_rest():
     4.8's mesh, 8e-5 on 4.13's) decays; the Korteweg form keeps 0.13 here."""
     r5 = FV.flat_interface(t_end=5.0)
     r20 = FV.flat_interface(t_end=20.0)
-    assert r5.model.max_speed() < 2e-4 and r20.model.max_speed() < 0.6 * r5.model.max_speed()
+    assert O.max_speed(r5.problem) < 2e-4 and O.max_speed(r20.problem) < 0.6 * O.max_speed(r5.problem)
     assert r20.energy_increase == 0.0 and r20.mass_drift < 1e-10
 
 
@@ -47,9 +48,9 @@ def test_contact_angle_of_an_exact_cap():
     """The measurement alone: the equilibrium profile of a cap at θ interpolated on the coarse
     mesh (no solve) gives θ back to 0.1° (measured ≤ 0.03°; 0.01° at h ≤ ε/3)."""
     for theta in (45.0, 90.0, 135.0):
-        model = FV.build("rigid_droplet", {"wetting.theta_deg": theta, "numerics.eps": 20e-6})
-        model.set_initial_state()
-        assert FV.contact_angle(model) == pytest.approx(theta, abs=0.1)
+        problem = FV.build("rigid_droplet", {"wetting.theta_deg": theta, "numerics.eps": 20e-6})
+        P.set_initial_state(problem)
+        assert FV.contact_angle(problem) == pytest.approx(theta, abs=0.1)
 
 
 @pytest.mark.parametrize("theta", [60.0, 120.0])
@@ -68,14 +69,14 @@ def test_sessile_droplet_relaxes_to_its_contact_angle(theta):
 def test_extreme_angles_and_a_huge_time_step_end_cleanly(theta):
     """θ = 15°, 165°, η̂ = 7.6e4, Δt 100× the paper's: the run completes or stops with a
     StepFailure naming the time, and the state it keeps is finite."""
-    model = FV.build("rigid_droplet", {"wetting.theta_deg": theta, "numerics.dt": 2.5e-3,
-                                       "numerics.eps": 40e-6})
+    problem = FV.build("rigid_droplet", {"wetting.theta_deg": theta, "numerics.dt": 2.5e-3,
+                                         "numerics.eps": 40e-6})
     try:
-        FV.run(model, 20 * model.dimless.scaled["dt"])
+        FV.run(problem, 20 * problem.dimless.steps.dt)
     except StepFailure as err:
         assert "stopped at t =" in str(err) and "last good state kept" in str(err)
-    assert np.all(np.isfinite(model.ga.y_n.x.array))
-    assert model.dimless.eta_hat > 7e4
+    assert np.all(np.isfinite(problem.ga.y_n.x.array))
+    assert problem.dimless.eta_hat > 7e4
 
 
 def test_a_droplet_near_a_side_wall_stays_put(tmp_path):
@@ -136,18 +137,17 @@ def test_capillary_tube_table1(Ca, reported):
 
 def test_scenes_leave_out_the_fields_they_do_not_need():
     droplet = FV.build("rigid_droplet", {"numerics.eps": 40e-6})
-    assert [f.name for f in droplet.fields] == ["v", "p", "c", "mu"]     # no u, no solid velocity
+    assert list(droplet.fields.names) == ["v", "p", "c", "mu"]          # no u, no solid velocity
     data = FV.sc.read_raw("rigid_droplet")[0]
     data["scene"]["physics"] = ["navier_stokes"]
     for section in ("wetting", "droplet"):
         data.pop(section)
     single = FV.sc.Scene(FV.sc.validate(data), "single_phase")
-    from fibrotaxis import meshes
-    from fibrotaxis.model import Model
     from fibrotaxis.parameters import dimensionless
     d = dimensionless(single)
     assert d.Cn is None
-    model = Model(single, meshes.from_scene(single, d.length), d)
-    assert [f.name for f in model.fields] == ["v", "p"]                  # no phase field at all
-    model.set_initial_state()
-    assert model.step().converged and model.max_speed() < 1e-12        # at rest, stays at rest
+    problem = P.build(single, dimless=d)
+    assert list(problem.fields.names) == ["v", "p"]                      # no phase field at all
+    P.set_initial_state(problem)
+    assert step(problem.ga, P.newton_solver(problem)).converged           # at rest, stays at rest
+    assert O.max_speed(problem) < 1e-12

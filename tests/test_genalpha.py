@@ -7,6 +7,7 @@ import ufl
 from fibrotaxis import verification as V
 from fibrotaxis.genalpha import jwh_parameters
 from fibrotaxis.solver import NewtonOptions, NewtonSolver
+from fibrotaxis.stepping import step
 
 DTS = [0.1, 0.05, 0.025]
 
@@ -76,7 +77,7 @@ def test_changing_dt_and_rho_inf_does_not_recompile():
 def test_failed_solve_restores_the_state_and_reports():
     osc = V.Oscillator(0.1, 0.5, max_it=0)   # no iteration allowed: the step must fail
     before = osc.ga.y_n.x.array.copy()
-    result = osc.ga.step(osc.solver)
+    result = step(osc.ga, osc.solver)
     assert not result.converged and result.reason == "DIVERGED_MAX_IT"
     assert np.array_equal(osc.ga.y.x.array, before) and np.array_equal(osc.ga.y_n.x.array, before)
     assert osc.ga.t == 0.0
@@ -84,7 +85,7 @@ def test_failed_solve_restores_the_state_and_reports():
 
 def test_per_field_convergence_is_reported():
     osc = V.Oscillator(0.1, 0.5)
-    result = osc.ga.step(osc.solver)
+    result = step(osc.ga, osc.solver)
     assert result.converged and set(result.residuals) == {"0", "1"}
     assert result.iterations == 1 and max(result.residuals.values()) < 1e-12
 
@@ -129,7 +130,7 @@ def test_a_tracked_product_is_conserved_exactly(tracked):
     ga.restore()
     ga.reset_tracked()
     for _ in range(20):
-        assert ga.step(solver).converged
+        assert step(ga, solver).converged
     product = float(np.prod(ga.y_n.x.array))
     assert ga.y_n.x.array[a_dofs][0] == pytest.approx(np.exp(-2.0), rel=5e-3)   # O(Δt²)
     if tracked:

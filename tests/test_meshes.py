@@ -9,7 +9,7 @@ from dolfinx.io import XDMFFile
 from mpi4py import MPI
 from scipy.spatial import cKDTree
 
-from fibrotaxis import compat, io
+from fibrotaxis import compat, output
 from fibrotaxis.meshes import tags as T
 from meshtools import build, expected_measures, measure
 
@@ -94,9 +94,10 @@ def test_a_relaxing_droplet_is_refined_along_its_way(theta):
     it grades towards h_far (edges up to 2.6 h): the interface, relaxing across that mesh,
     pinned 4.6° short of 60° at h = ε/2 (1.9° with them; tests/test_fluid.py)."""
     from fibrotaxis import meshes, scene as sc
+    from fibrotaxis.meshing import build_mesh
     from fibrotaxis.parameters import dimensionless
     s = sc.load("rigid_droplet", {"wetting.theta_deg": theta, "droplet.theta0_deg": 90.0})
-    md = meshes.from_scene(s, dimensionless(s).length, MPI.COMM_SELF)
+    md = build_mesh(s, dimensionless(s).length, MPI.COMM_SELF)
     spec = md.spec
     (start,), swept = spec.caps, spec.swept
     area = lambda c, phi: c.radius**2 * (phi - np.sin(phi) * np.cos(phi))  # noqa: E731
@@ -149,10 +150,11 @@ def test_symmetric_mesh_is_its_own_mirror_image():
 
 def test_mesh_not_symmetric_unless_asked():
     """The check above can fail: the same scene without the mirror copy is not symmetric."""
-    from fibrotaxis import meshes, scene as sc
+    from fibrotaxis import scene as sc
+    from fibrotaxis.meshing import build_mesh
     from fibrotaxis.parameters import dimensionless
     s = sc.load("fig6a", {"geometry.symmetric_mesh": False})
-    md = meshes.from_scene(s, dimensionless(s).length, MPI.COMM_SELF)
+    md = build_mesh(s, dimensionless(s).length, MPI.COMM_SELF)
     x = md.mesh.geometry.x[:, :2]
     assert not _same_point_sets(x, _mirrored(x, md.spec.box[0]))
 
@@ -171,7 +173,7 @@ def test_cell_counts_are_stable(built):
 
 def test_tags_roundtrip_through_xdmf(tmp_path):
     scene, md = build("fig3", MPI.COMM_SELF)
-    path = io.write_mesh(md, tmp_path / "mesh.xdmf")
+    path = output.write_mesh(md, tmp_path / "mesh.xdmf")
     with XDMFFile(MPI.COMM_SELF, str(path), "r") as xdmf:
         mesh = xdmf.read_mesh(name="mesh")
         mesh.topology.create_connectivity(1, 2)

@@ -58,7 +58,7 @@ def test_scales_of_the_paper_notes():
     """Time unit 4.9 ms, dt* ~ 0.005, 280 um/s is v* ~ 8.6e-3 (paper-notes, Fig. 3)."""
     d = dimensionless(scene.load("fig3"))
     assert d.time == pytest.approx(4.9e-3, rel=3e-3)
-    assert d.scaled["dt"] == pytest.approx(0.005, rel=0.02)
+    assert d.steps.dt == pytest.approx(0.005, rel=0.02)
     assert 280e-6 / d.velocity == pytest.approx(8.6e-3, rel=3e-3)
 
 
@@ -67,15 +67,15 @@ def test_scaled_moduli_identities():
     s = scene.load("fig3")
     d = dimensionless(s)
     Oh, zeta, nu = d.Oh, d.zeta, d.nu
-    assert d.scaled["mu_s"] == pytest.approx(Oh**2 / (2 * zeta * (1 + nu)), rel=1e-14)
-    assert d.scaled["kappa_s"] == pytest.approx(Oh**2 / (3 * zeta * (1 - 2 * nu)), rel=1e-14)
+    assert d.solid.mu == pytest.approx(Oh**2 / (2 * zeta * (1 + nu)), rel=1e-14)
+    assert d.solid.kappa == pytest.approx(Oh**2 / (3 * zeta * (1 - 2 * nu)), rel=1e-14)
     rho_ratio = s["solid"]["rho_s"] / s["fluid"]["rho"]
-    assert d.scaled["fibers"][0]["k1"] == pytest.approx(d.Upsilon * rho_ratio, rel=1e-14)
-    assert d.scaled["surface_tension"] == pytest.approx(Oh**2, rel=1e-14)
-    assert d.scaled["mobility"] * d.Pe == pytest.approx(1.0, rel=1e-14)
-    assert d.scaled["eps"] == d.Cn
+    assert d.fibers[0].k1 == pytest.approx(d.Upsilon * rho_ratio, rel=1e-14)
+    assert d.phase.Oh2 == pytest.approx(Oh**2, rel=1e-14)
+    assert d.phase.mobility * d.Pe == pytest.approx(1.0, rel=1e-14)
+    assert d.phase.Cn == d.Cn
     # E and nu recovered from the scaled bulk and shear moduli (E = 9 kappa mu / (3 kappa + mu))
-    mu, kappa = d.scaled["mu_s"], d.scaled["kappa_s"]
+    mu, kappa = d.solid.mu, d.solid.kappa
     assert 9 * kappa * mu / (3 * kappa + mu) * d.stress == pytest.approx(s["solid"]["E"], rel=1e-13)
     assert (3 * kappa - 2 * mu) / (2 * (3 * kappa + mu)) == pytest.approx(nu, rel=1e-13)
 
@@ -88,17 +88,17 @@ def test_fiber_direction():
 
 def test_several_fiber_families():
     s = scene.load("fig3", {"fibers.additional": [{"k1": 10e3, "k2": 2.0, "beta_deg": 120.0}]})
-    fibers = dimensionless(s).scaled["fibers"]
+    fibers = dimensionless(s).fibers
     assert len(fibers) == 2
-    assert fibers[1]["Upsilon"] == pytest.approx(fibers[0]["Upsilon"] / 5)
-    assert fibers[1]["direction"][0] == pytest.approx(-0.5)
+    assert fibers[1].Upsilon == pytest.approx(fibers[0].Upsilon / 5)
+    assert fibers[1].direction[0] == pytest.approx(-0.5)
 
 
 def test_blocks_left_out_have_no_numbers():
     tube = dimensionless(scene.load("capillary_tube"))
     assert tube.zeta is tube.Upsilon is tube.nu is tube.k2 is None
     assert tube.length == pytest.approx(375e-6)          # the tube radius is the length unit
-    assert tube.scaled["inflow_mean_velocity"] == 6e-3   # Vbar / (gamma/eta1) = Ca
+    assert tube.inflow.mean_velocity == 6e-3   # Vbar / (gamma/eta1) = Ca
     duro = dimensionless(scene.load("fig4_durotaxis"))
     assert duro.Upsilon == 0.0 and duro.k2 is None
     assert duro.zeta[0] == pytest.approx(10 * duro.zeta[1])

@@ -44,13 +44,13 @@ def test_paper_dimensionless_stress_and_its_two_typos():
     """With the Fig. 3 numbers: our scaled moduli give the paper's P* once its two typos are
     corrected — (1 − 2ν), not (1 + ν), in the volumetric term, and 4Υ, not 4Υ/k₂."""
     d = dimensionless(scene.load("fig3"))
-    s, fam = d.scaled, d.scaled["fibers"][0]
-    rho_s = s["rho_s"]  # P* is in ρ₀ˢU², our moduli in ρU²
-    a = np.array(fam["direction"])
+    s, fam = d.solid, d.fibers[0]
+    rho_s = s.rho_s  # P* is in ρ₀ˢU², our moduli in ρU²
+    a = np.array(fam.direction)
     for _ in range(5):
         F = random_F(2, 0.15)
-        ours = V.closed_form_P(F, s["kappa_s"] / rho_s, s["mu_s"] / rho_s,
-                               [(fam["k1"] / rho_s, fam["k2"], a)])
+        ours = V.closed_form_P(F, s.kappa / rho_s, s.mu / rho_s,
+                               [(fam.k1 / rho_s, fam.k2, a)])
         args = (F, d.Oh, d.zeta, d.nu, 1 / rho_s, d.Upsilon, d.k2, a)
         corrected, printed = V.paper_P_star(*args), V.paper_P_star(*args, printed=True)
         assert np.abs(ours - corrected).max() < 1e-11 * np.abs(ours).max()
@@ -155,23 +155,23 @@ def test_scene_material_durotaxis_gradient_and_fibers():
     import ufl
     from fibrotaxis.materials import solid_material
     duro = dimensionless(scene.load("fig4_durotaxis"))
-    box = duro.scaled["box"]
+    box = duro.geometry.box
     m = dmesh.create_rectangle(MPI.COMM_SELF, [[0, 0], [box[0], 0.3]], [20, 2])
     mat = solid_material(duro, m)
     assert mat.fibers == ()
     mean_mu = fem.assemble_scalar(fem.form(mat.matrix.mu * ufl.dx)) / (box[0] * 0.3)
-    assert mean_mu == pytest.approx(sum(duro.scaled["mu_s"]) / 2, rel=1e-12)
+    assert mean_mu == pytest.approx(sum(duro.solid.mu) / 2, rel=1e-12)
     x_mu = fem.assemble_scalar(fem.form(ufl.SpatialCoordinate(m)[0] * mat.matrix.mu * ufl.dx))
-    lo, hi = duro.scaled["mu_s"]  # first moment of a linear profile
+    lo, hi = duro.solid.mu  # first moment of a linear profile
     assert x_mu / (0.3 * box[0] ** 2) == pytest.approx(lo / 2 + (hi - lo) / 3, rel=1e-12)
     fig3 = dimensionless(scene.load("fig3", {"fibers.switch_delta": 0.01}))
     mat = solid_material(fig3, m)
     (fam,) = mat.fibers
-    assert float(fam.k1.value) == pytest.approx(fig3.scaled["fibers"][0]["k1"]) and fam.delta == 0.01
+    assert float(fam.k1.value) == pytest.approx(fig3.fibers[0].k1) and fam.delta == 0.01
     sharp = dimensionless(scene.load("fig3"))
-    s = sharp.scaled
-    fam = s["fibers"][0]
+    s = sharp.solid
+    fam = sharp.fibers[0]
     for F in (np.array([[1.1, 0.05], [0.0, 0.95]]), np.array([[0.9, 0.0], [0.1, 0.9]])):
         P_scene = V.ufl_P_at(F, lambda mm: solid_material(sharp, mm))
-        P = V.closed_form_P(F, s["kappa_s"], s["mu_s"], [(fam["k1"], fam["k2"], fam["direction"])])
+        P = V.closed_form_P(F, s.kappa, s.mu, [(fam.k1, fam.k2, fam.direction)])
         assert np.abs(P_scene - P).max() < 1e-12 * np.abs(P).max()

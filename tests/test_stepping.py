@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from fibrotaxis import verification as V
-from fibrotaxis.stepping import Adaptive, FixedSteps, StepFailure, march
+from fibrotaxis.stepping import Adaptive, FixedSteps, StepFailure, attempt, march, step
 
 T = 10.0
 
@@ -17,7 +17,7 @@ def _run(policy, solver=None):
     osc = V.Oscillator(0.01, 0.5)
     if solver is not None:
         osc.solver = solver(osc.solver)
-    report = march(osc, T, policy)
+    report = march(osc.ga, osc.solver, T, policy)
     return osc, report, abs(osc.value(0) - osc.exact_x(T))
 
 
@@ -41,8 +41,8 @@ def test_local_error_estimate_is_third_order():
     for dt in (0.02, 0.01):
         osc = V.Oscillator(dt, 0.5)
         for _ in range(round(1.0 / dt)):
-            osc.ga.step(osc.solver)
-        osc.ga.attempt(osc.solver)
+            step(osc.ga, osc.solver)
+        attempt(osc.ga, osc.solver)
         blocks, order = osc.ga.local_error()
         assert order == 3
         estimates.append(blocks[0][0])                      # the x field's estimate
@@ -101,7 +101,7 @@ def test_a_solver_that_always_fails_stops_cleanly_keeping_the_last_good_state():
     osc = V.Oscillator(0.01, 0.5)
     osc.solver = Broken(osc.solver)
     with pytest.raises(StepFailure, match="stopped at t = .*last good state kept"):
-        march(osc, T, Adaptive(dt0=1e-3, tol=1e-3, dt_min=1e-6))
+        march(osc.ga, osc.solver, T, Adaptive(dt0=1e-3, tol=1e-3, dt_min=1e-6))
     assert osc.ga.t > 0 and np.isfinite(osc.value(0))
     assert np.array_equal(osc.ga.y.x.array, osc.ga.y_n.x.array)   # restored, not half-updated
 

@@ -6,6 +6,7 @@ at the cylinder and flag (t the flag thickness), n = 2, 3, 4.5, 6.75, 10.125."""
 
 import csv
 import json
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -17,12 +18,15 @@ from fibrotaxis import cli, scene
 from fibrotaxis import verification as V
 from fibrotaxis.benchmarks import TUREK_HRON
 from fibrotaxis.forms.solid import SaintVenantKirchhoff
-from fibrotaxis.meshes import from_scene, tags as T
+from fibrotaxis.meshes import tags as T
+from fibrotaxis.meshing import build_mesh
 from fibrotaxis.parameters import dimensionless
-from fibrotaxis.run import CHANNEL_COLUMNS, run_scene
+from fibrotaxis.record import CHANNEL_COLUMNS
+from fibrotaxis.run import run_scene
 from fibrotaxis.scene import SceneError
 from fibrotaxis.steady import continuation
-from fibrotaxis.stepping import StepFailure
+from fibrotaxis import observables as O, problem as P
+from fibrotaxis.stepping import StepFailure, step
 
 CASES = ["turek_hron_cfd1", "turek_hron_csm1", "turek_hron_fsi1"]
 QUIET = {"outputs.fields": False, "outputs.pictures": False}
@@ -32,16 +36,16 @@ def test_the_benchmark_numbers():
     """Re, Ae = E/(ρ_f Ū²), β as Turek & Hron tabulate them, and the forms' inputs from them."""
     fsi1 = dimensionless(scene.load("turek_hron_fsi1"))
     assert fsi1.numbers["Re"] == pytest.approx(20) and fsi1.numbers["Ae"] == pytest.approx(3.5e4)
-    assert fsi1.numbers["beta"] == 1 and fsi1.scaled["viscosity"] == pytest.approx(1 / 20)
-    assert fsi1.scaled["mu_s"] == pytest.approx(3.5e4 / (2 * 1.4))            # Ae / (2 (1 + ν))
-    assert fsi1.scaled["lambda_s"] == pytest.approx(3.5e4 * 0.4 / (1.4 * 0.2))  # Ae ν/((1+ν)(1−2ν))
+    assert fsi1.numbers["beta"] == 1 and fsi1.fluid.viscosity == pytest.approx(1 / 20)
+    assert fsi1.solid.mu == pytest.approx(3.5e4 / (2 * 1.4))            # Ae / (2 (1 + ν))
+    assert fsi1.solid.lmbda == pytest.approx(3.5e4 * 0.4 / (1.4 * 0.2))  # Ae ν/((1+ν)(1−2ν))
     assert fsi1.length == pytest.approx(0.1) and fsi1.stress == pytest.approx(40.0)
     for name, Re, Ae, beta in (("turek_hron_fsi2", 100, 1.4e3, 10), ("turek_hron_fsi3", 200, 1.4e3, 1)):
         n = dimensionless(scene.load(name)).numbers
         assert (n["Re"], n["Ae"], n["beta"]) == pytest.approx((Re, Ae, beta))
     csm1 = dimensionless(scene.load("turek_hron_csm1"))   # no flow: the velocity is sqrt(g D)
     assert csm1.velocity == pytest.approx((2 * 0.1) ** 0.5)
-    assert csm1.scaled["gravity"] == pytest.approx([0, -1])
+    assert list(csm1.solid.gravity) == pytest.approx([0, -1])
     assert dimensionless(scene.load("turek_hron_cfd1")).nu is None          # no solid at all
 
 
@@ -102,7 +106,7 @@ def test_mesh_tags_and_the_tip_vertex():
     the same fluid mesh with the flag as a hole."""
     s = scene.load("turek_hron_fsi1")
     d = dimensionless(s)
-    md = from_scene(s, d.length)
+    md = build_mesh(s, d.length)
     D, r, t = 0.1, 0.05, 0.02
     x_root = 0.2 + (r**2 - (t / 2) ** 2) ** 0.5
     flag = 2 * (0.6 - x_root) + t
@@ -113,7 +117,7 @@ def test_mesh_tags_and_the_tip_vertex():
     arcs = (_measure(md, "ds", T.CYLINDER) + _measure(md, "ds", T.FLAG_ROOT)) * D
     assert arcs == pytest.approx(2 * np.pi * r, rel=2e-3)        # a polygon of h = t/2 chords
     assert np.min(np.hypot(*(md.mesh.geometry.x[:, :2] - md.spec.tip).T)) < 1e-14
-    rigid = from_scene(scene.load("turek_hron_cfd1"), d.length)
+    rigid = build_mesh(scene.load("turek_hron_cfd1"), d.length)
     assert np.sum(rigid.cell_tags.values == T.FLUID) == np.sum(md.cell_tags.values == T.FLUID)
     assert _measure(rigid, "ds", T.FLAG) * D == pytest.approx(flag, rel=1e-12)
     assert not np.any(rigid.cell_tags.values == T.SOLID)
@@ -132,27 +136,37 @@ def test_svk_stress_is_F_times_S():
 
 
 class _Toy:
-    """Converges only for load increments up to `reach` from the last converged load."""
+    """A solver that converges only for load increments up to `reach` from the last converged
+    load, and the integrator it solves for (the state is the last converged load)."""
 
     def __init__(self, reach):
         self.reach, self.converged_load, self.load = reach, 0.0, 0.0
+        self.y = SimpleNamespace(x=SimpleNamespace(array=np.zeros(1)))
 
     def set_load(self, load):
         self.load = load
 
-    def solve_steady(self):
+    def solve(self):
         ok = self.load - self.converged_load <= self.reach + 1e-15
-        if ok:
-            self.converged_load = self.load
         return type("R", (), {"converged": ok, "iterations": 3, "reason": "toy"})()
+
+    def restore(self):
+        pass
+
+    def commit(self):
+        self.converged_load = self.load
+
+
+def _continue(toy, **kwargs):
+    return continuation(toy, toy, toy.set_load, **kwargs)
 
 
 def test_continuation_halves_and_doubles_the_increment():
-    assert continuation(_Toy(1.0)).loads == [1.0]
-    report = continuation(_Toy(0.3))
+    assert _continue(_Toy(1.0)).loads == [1.0]
+    report = _continue(_Toy(0.3))
     assert report.loads == [0.25, 0.5, 0.75, 1.0] and report.rejected == 4
     with pytest.raises(StepFailure, match="stopped at load 0"):
-        continuation(_Toy(1e-4), max_halvings=4)
+        _continue(_Toy(1e-4), max_halvings=4)
 
 
 def _run(tmp_path, name, resolution="coarse"):
@@ -203,21 +217,22 @@ def test_time_stepping_sets_the_inflow_ramp_at_the_new_time():
     """CFD1 stepped in time: after each step the inlet velocity is the parabola times
     (1 − cos(π t/2))/2 at the step's end time (t in s), to round-off."""
     import math
-    from fibrotaxis.model import Model
     s = scene.load("turek_hron_cfd1", {"numerics.steady": False, "numerics.dt": 0.05,
                                        "numerics.t_end": 1.0})
-    d = dimensionless(s)
-    model = Model(s, from_scene(s, d.length), d)
-    model.set_initial_state()
-    inlet = model.boundary_dofs("v", T.INLET)
-    peak = model.inflow_profile.x.array.reshape(-1, 2)[inlet, 0]
+    problem = P.build(s)
+    P.set_initial_state(problem)
+    solver = P.newton_solver(problem)
+    d = problem.dimless
+    inlet = problem.boundary_dofs("v", T.INLET)
+    peak = problem.loads.profile.x.array.reshape(-1, 2)[inlet, 0]
     assert peak.max() == pytest.approx(1.5, rel=1e-2)                  # 1.5 Ubar at mid-height
-    model.ga.set_dt(0.05 / d.time)
+    problem.ga.set_dt(0.05 / d.time)
     for _ in range(2):
-        assert model.step().converged
-        t_s = model.ga.t * d.time
+        problem.set_time(problem.ga.t + float(problem.ga.dt.value))
+        assert step(problem.ga, solver).converged
+        t_s = problem.ga.t * d.time
         ramp = (1 - math.cos(math.pi * t_s / 2)) / 2
-        v = model.field("v").x.array.reshape(-1, 2)[inlet]
+        v = problem.field("v").x.array.reshape(-1, 2)[inlet]
         assert np.abs(v[:, 0] - ramp * peak).max() < 1e-12 and np.abs(v[:, 1]).max() < 1e-12
 
 
@@ -227,13 +242,11 @@ def test_stiffened_mesh_extension_keeps_the_fluid_cells_valid(chi, inverted):
     (min det F = −0.90 measured, coarse mesh), the inverse-area weighting (χ = 1) keeps
     det F ≥ 0.37; the solid's answer is the same (fluid at rest)."""
     from fibrotaxis.diagnostics import solid_health
-    from fibrotaxis.model import Model
     s = scene.load("turek_hron_csm1", {"numerics.mesh_stiffening": chi})
-    d = dimensionless(s)
-    model = Model(s, from_scene(s, d.length), d)
-    model.set_initial_state()
-    continuation(model)
-    min_J = solid_health(model.field("u"), model.material).min_J
+    problem = P.build(s)
+    P.set_initial_state(problem)
+    continuation(problem.ga, P.newton_solver(problem), problem.set_load)
+    min_J = solid_health(problem.field("u"), problem.material).min_J
     assert (min_J < 0) == inverted and (inverted or min_J > 0.3), min_J
-    tip = model.point_value("u", model.md.spec.tip) * d.length
+    tip = O.point_value(problem, "u", problem.meshdata.spec.tip) * problem.dimless.length
     assert tip == pytest.approx([-7.1354e-3, -65.825e-3], rel=1e-4)

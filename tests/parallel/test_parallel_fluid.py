@@ -3,7 +3,7 @@
 import pytest
 from mpi4py import MPI
 
-from fibrotaxis import fluid_verification as FV
+from fibrotaxis import fluid_verification as FV, observables as O
 
 pytestmark = pytest.mark.skipif(MPI.COMM_WORLD.size < 2, reason="needs mpirun -n 2 or more")
 
@@ -11,7 +11,7 @@ pytestmark = pytest.mark.skipif(MPI.COMM_WORLD.size < 2, reason="needs mpirun -n
 def test_free_droplet_same_on_two_ranks_as_in_serial():
     parallel = FV.free_droplet(capillary_force="korteweg", t_end=3.0)
     serial = FV.free_droplet(capillary_force="korteweg", t_end=3.0, comm=MPI.COMM_SELF)
-    for quantity in (FV.laplace_pressure, lambda r: r.model.mass(), lambda r: r.model.energy()["total"]):
+    for quantity in (FV.laplace_pressure, lambda r: O.mass(r.problem), lambda r: O.energy(r.problem)["total"]):
         assert quantity(parallel) == pytest.approx(quantity(serial), rel=1e-8)
     assert parallel.report.newton_iterations == serial.report.newton_iterations
     assert parallel.mass_drift < 1e-10

@@ -1,0 +1,56 @@
+"""What a physics block declares, and what its residual term is given.
+
+A block's term is a function ``term(ctx) -> ufl.Form`` of the problem's :class:`Context`
+(`fibrotaxis.problem.residual` builds it): everything a term may use, by name, never by
+position::
+
+    ctx.Y, ctx.Yd      the stage values and rates of the fields (ctx.Y.v, ctx.Yd.c, ...)
+    ctx.test           the test functions of the fields (ctx.test.v, ...)
+    ctx.end            the unknown end values y_{n+1} (for tracked quantities)
+    ctx.ale            the fluid's ALE map (moving with u when the scene has a solid)
+    ctx.k              the dimensionless constants, by block (ctx.k.phase.Cn, ctx.k.wetting.cos_theta)
+    ctx.dx_fluid, ctx.dx_solid   cell measures
+    ctx.wall           the wetted wall: boundary facets (rigid) or the fluid–solid interface
+    ctx.open_boundary  the tube's inlet and outlet (None elsewhere)
+    ctx.normal         the reference facet normal
+    ctx.fluid_side     restriction of an interface integrand to its fluid cell
+    ctx.material       the solid's strain energy (matrix and fiber families)
+    ctx.rate_of(q)     the integrator's stage rate of a quantity q of ctx.end (None if steady)
+    ctx.mesh, ctx.h_interface   the mesh and its size at the interfaces (lengths in R)
+    ctx.uses(block), ctx.scene, ctx.axisymmetric, ctx.deformable
+
+Pure Python and UFL: no dolfinx (the scene validation reads these declarations).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+__all__ = ["Block", "Field"]
+
+
+@dataclass(frozen=True)
+class Field:
+    """One field of the mixed space."""
+    name: str
+    family: str
+    degree: int
+    vector: bool        # one component per space dimension, else scalar
+    algebraic: bool     # taken at t_{n+1} by the integrator (no rate of its own)
+
+
+@dataclass(frozen=True)
+class Block:
+    """A physics block a scene may list in `scene.physics`."""
+    name: str
+    doc: str
+    needs: tuple[str, ...] = ()
+    #: the scene sections the block reads: present in a scene exactly when the block is used
+    sections: tuple[str, ...] = ()
+    #: the keys of the sections the block owns: {section: {key: fibrotaxis.scene.keys.Key}}
+    keys: dict[str, dict[str, Any]] = field(default_factory=dict)
+    fields: tuple[Field, ...] = ()
+    #: its term of the residual, term(ctx) -> ufl.Form; None for a block that only modifies
+    #: another one (the fibers enter the solid's strain energy)
+    term: Callable | None = None

@@ -1,0 +1,24 @@
+"""Mesh motion: the fluid mesh follows the solid by the extension of u into the fluid
+(forms.mesh_motion), weighted by `numerics.mesh_extension` and stiffened near the solid by
+`numerics.mesh_stiffening`. With it the fluid's equations are in ALE form on the reference mesh."""
+
+from __future__ import annotations
+
+from fibrotaxis.forms import mesh_motion
+
+from .block import Block
+
+
+def term(ctx):
+    weight = mesh_motion.extension_weight(ctx.mesh, ctx.k.mesh.extension,
+                                          ctx.scene["numerics"]["mesh_stiffening"],
+                                          ctx.h_interface)
+    return mesh_motion.extension(ctx.Y.u, ctx.test.u, weight, ctx.dx_fluid)
+
+
+BLOCK = Block(
+    name="mesh_motion",
+    doc="ALE mesh motion: the fluid mesh follows the solid (extension of u)",
+    needs=("solid", "navier_stokes"),
+    term=term,
+)

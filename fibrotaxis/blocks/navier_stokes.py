@@ -1,0 +1,60 @@
+"""Incompressible Navier–Stokes in ALE form (paper weak form B^f): fields v (P2) and p (P1).
+
+    ∫ [∂t v + (∇ₓv)(v − w)]·φ + σ : ∇ₓφ dx + ∫ q ∇ₓ·v dx = 0,   σ = −p I + 2 η* ∇ₓˢv
+
+With a phase field, η* = Oh² G(c) and the capillary force of `cahn_hilliard` enters the momentum.
+"""
+
+from __future__ import annotations
+
+from fibrotaxis.forms import fluid
+from fibrotaxis.scene.keys import FLOAT, REQUIRED, Key, positive
+
+from . import cahn_hilliard
+from .block import Block, Field
+
+
+def viscosity(ctx, Y):
+    """η*: the mixture's Oh² G(c) with a phase field, else the scene's constant one."""
+    k = ctx.k
+    if ctx.uses("cahn_hilliard"):
+        return fluid.mixture_viscosity(Y.c, k.fluid.viscosity, k.phase.eta_hat)
+    return k.fluid.viscosity
+
+
+def momentum(ctx, phi):
+    """The fluid's momentum residual tested with φ, the capillary force included: the
+    Korteweg stress in σ, or the potential force c∇μ (with its traction on a deformable wall).
+    Also the consistent traction on a body (`fibrotaxis.observables.reaction`)."""
+    Y, Yd, ale = ctx.Y, ctx.Yd, ctx.ale
+    eta = viscosity(ctx, Y)
+    phase = ctx.uses("cahn_hilliard")
+    korteweg = cahn_hilliard.korteweg_stress(ctx) if phase else None
+    sigma = fluid.cauchy_stress(Y.v, Y.p, eta, ale, korteweg)
+    F = fluid.momentum(Y.v, Yd.v, Y.p, phi, sigma, eta, ale, ctx.dx_fluid)
+    if phase and korteweg is None:
+        F += cahn_hilliard.capillary_force(ctx, phi)
+    return F
+
+
+def term(ctx):
+    """Momentum tested with φ, mass tested with q."""
+    return momentum(ctx, ctx.test.v) + fluid.incompressibility(ctx.Y.v, ctx.test.p, ctx.ale,
+                                                               ctx.dx_fluid)
+
+
+BLOCK = Block(
+    name="navier_stokes",
+    doc="incompressible Navier-Stokes in ALE form (v P2, p P1)",
+    sections=("fluid",),
+    keys={"fluid": {
+        "gamma": Key(FLOAT, None, positive, "liquid-air surface tension [N/m] (with cahn_hilliard)"),
+        "rho": Key(FLOAT, REQUIRED, positive, "density of both fluids [kg/m^3]"),
+        "eta1": Key(FLOAT, REQUIRED, positive,
+                    "dynamic viscosity [Pa s]: the liquid's (c = 1) with cahn_hilliard"),
+        "eta2": Key(FLOAT, None, positive, "air viscosity (c = 0) [Pa s] (with cahn_hilliard)"),
+    }},
+    fields=(Field("v", "Lagrange", 2, vector=True, algebraic=False),
+            Field("p", "Lagrange", 1, vector=False, algebraic=True)),
+    term=term,
+)

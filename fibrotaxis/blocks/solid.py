@@ -1,0 +1,47 @@
+"""The deformable solid in first-order form on the reference configuration (paper weak form
+B^s, forms.solid): the displacement u (P2); the velocity is the fluid's v, continuous across
+the interface (the kinematic condition), and the traction balance is natural.
+
+    ∫ ρₛ ∂t v·φ + P(F) : ∇_X φ − ρₛ b·φ dX + ∫ (∂t u − v)·ψ dX = 0   (solid cells)
+
+P = ∂W/∂F of the matrix and the fiber families (`fibers`); b the gravity, scaled by the load
+of a continuation.
+"""
+
+from __future__ import annotations
+
+from fibrotaxis.forms.solid import solid_momentum
+from fibrotaxis.scene.keys import FLOAT, REQUIRED, Key, choice, each, finite, open_interval, positive
+
+from .block import Block, Field
+
+#: matrix strain energies of the solid (fibrotaxis.forms.solid)
+MATERIALS = ("neo_hookean", "saint_venant_kirchhoff")
+
+
+def term(ctx):
+    Y, Yd, k = ctx.Y, ctx.Yd, ctx.k.solid
+    gravity = k.load * k.gravity if k.gravity is not None else None
+    return solid_momentum(Y.u, Y.v, Yd.u, Yd.v, ctx.test.v, ctx.test.u, ctx.material, k.rho_s,
+                          ctx.dx_solid, body_force=gravity)
+
+
+BLOCK = Block(
+    name="solid",
+    doc="hyperelastic solid (u P2) sharing the fluid's velocity",
+    sections=("solid",),
+    keys={"solid": {
+        "rho_s": Key(FLOAT, REQUIRED, positive, "solid reference density [kg/m^3]"),
+        "E": Key(FLOAT, None, positive, "Young's modulus of the matrix [Pa] (uniform)"),
+        "E_left": Key(FLOAT, None, positive, "Young's modulus at x = 0 [Pa] (linear profile)"),
+        "E_right": Key(FLOAT, None, positive, "Young's modulus at x = box[0] [Pa] (linear profile)"),
+        "nu": Key(FLOAT, REQUIRED, open_interval(-1.0, 0.5), "Poisson's ratio of the matrix"),
+        "material": Key(str, "neo_hookean", choice(*MATERIALS),
+                        "matrix strain energy: the paper's neo-Hookean, or St. Venant-Kirchhoff "
+                        "(Lame constants of E, nu; plane strain in 2D)"),
+        "gravity": Key(list, None, each(finite, (2, 3)),
+                       "body force per unit mass on the solid [m/s^2], a vector (default none)"),
+    }},
+    fields=(Field("u", "Lagrange", 2, vector=True, algebraic=False),),
+    term=term,
+)

@@ -1,0 +1,72 @@
+"""A scene's discrete problem: the mixed space of its blocks' fields (`spaces`), the residual
+they compose (`residual`), the boundary conditions of its geometry kind (`boundary`), its
+initial state (`initial`), and its transfer to another mesh (`transfer`).
+
+    problem = build(scene)                  # mesh, space, residual, conditions
+    set_initial_state(problem)
+    solver = newton_solver(problem)
+    march(problem.ga, solver, t_end, time_policy(problem), on_step, problem.set_time)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from mpi4py import MPI
+
+from fibrotaxis.meshing import build_mesh
+from fibrotaxis.parameters import dimensionless
+from fibrotaxis.solver import NewtonOptions, NewtonSolver
+from fibrotaxis.stepping import policy_from_numerics
+
+from .initial import interface_profile, set_initial_state
+from .problem import Problem
+from .transfer import transfer
+
+__all__ = ["Problem", "build", "transfer", "set_initial_state", "interface_profile", "newton_solver",
+           "newton_options", "time_policy", "error_scales"]
+
+#: seconds FFCx may wait for another process compiling the same form
+JIT_TIMEOUT_S = 120
+
+
+def build(scene, comm=MPI.COMM_WORLD, dimless=None) -> Problem:
+    """The scene's problem on its mesh (built on rank 0 of `comm`, distributed)."""
+    dimless = dimless or dimensionless(scene)
+    return Problem(scene, build_mesh(scene, dimless.length, comm), dimless)
+
+
+def newton_options(numerics: dict) -> NewtonOptions:
+    """The scene's numerics.newton_* keys (the paper's tolerances by default)."""
+    options = NewtonOptions(rtol=numerics["newton_rtol"], atol=numerics["newton_atol"],
+                            stol=numerics["newton_stol"], max_it=numerics["newton_max_it"])
+    options.petsc["snes_linesearch_type"] = numerics["newton_linesearch"]
+    return options
+
+
+def newton_solver(problem: Problem, options: NewtonOptions | None = None) -> NewtonSolver:
+    """Newton on the problem's residual and conditions, converged per field by name."""
+    return NewtonSolver(problem.residual, problem.y, problem.bcs,
+                        fields=problem.fields.owned_dofs(),
+                        options=options or newton_options(problem.scene["numerics"]),
+                        form_compiler=problem.form_options, jit={"timeout": JIT_TIMEOUT_S})
+
+
+def error_scales(problem: Problem) -> tuple:
+    """The natural scale of each differential field (in the space's order) for the time-error
+    norm (fibrotaxis.stepping.Adaptive), None for a field not judged. With a phase field only
+    c is judged (scale 1, its range): the droplet's motion is in c, and v and u are slaved to
+    it on time scales far below the motion's (the velocity's start-up transient, the air's
+    capillary oscillations, the solid's elastic waves), which generalized-α with ρ∞ < 1 damps
+    instead of resolving (docs/numerics.md). Without a phase field v (velocity unit) and u
+    (elastocapillary length ζ, or 1) are judged."""
+    zeta = problem.dimless.zeta
+    slaved = "c" in problem.fields
+    scale = {"c": 1.0, "v": None if slaved else 1.0,
+             "u": None if slaved else (min(np.atleast_1d(zeta)) if zeta is not None else 1.0)}
+    return tuple(scale[name] for name in problem.fields.differential)
+
+
+def time_policy(problem: Problem):
+    """The scene's time stepping (fixed or adaptive), in dimensionless time."""
+    return policy_from_numerics(problem.scene["numerics"], problem.dimless.time,
+                                error_scales(problem))

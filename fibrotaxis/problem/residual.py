@@ -1,0 +1,57 @@
+"""A scene's residual: the sum of the terms of the physics blocks it uses (fibrotaxis.blocks),
+each given the same :class:`Context`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from fibrotaxis.blocks import BLOCKS
+from fibrotaxis.forms import interface
+
+__all__ = ["Context", "compose"]
+
+
+@dataclass(frozen=True)
+class Context:
+    """What a block's term sees (see fibrotaxis/blocks/block.py)."""
+    scene: Any
+    mesh: Any
+    Y: Any                    # Named stage values
+    Yd: Any                   # Named stage rates
+    end: Any                  # Named end values y_{n+1}
+    test: Any                 # Named test functions
+    ale: Any
+    k: Any                    # constants by block (fibrotaxis.problem.constants)
+    dx_fluid: Any
+    dx_solid: Any
+    wall: Any                 # the wetted surface's measure
+    open_boundary: Any        # the tube's inlet and outlet, or None
+    normal: Any
+    indicator: Any            # DG0 indicator of the fluid cells (with a solid), else None
+    material: Any
+    h_interface: float
+    rate_of: Callable | None  # tracked quantity → its stage rate (None when steady)
+
+    def uses(self, block: str) -> bool:
+        return self.scene.uses(block)
+
+    @property
+    def deformable(self) -> bool:
+        return self.scene.uses("solid")
+
+    @property
+    def axisymmetric(self) -> bool:
+        return self.scene["geometry"]["kind"] == "tube"
+
+    def fluid_side(self, expr):
+        return interface.fluid_side(expr, self.indicator)
+
+
+def compose(ctx: Context):
+    """Σ term(ctx) over the scene's blocks, in the registry's order."""
+    terms = [b.term(ctx) for name, b in BLOCKS.items() if ctx.uses(name) and b.term is not None]
+    residual = terms[0]
+    for term in terms[1:]:
+        residual += term
+    return residual

@@ -1,0 +1,99 @@
+"""The mixed space of a scene's fields, addressed by name: ``Y = fields.split(y); Y.c, Y.mu``."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Sequence
+
+import numpy as np
+import ufl
+from petsc4py import PETSc
+
+from fibrotaxis import compat
+from fibrotaxis.blocks import Field
+from fibrotaxis.solver import field_dofs
+
+__all__ = ["Named", "Fields"]
+
+
+class Named(Mapping):
+    """Values by field name, also as attributes (``Y.v``); read only."""
+
+    def __init__(self, names: Sequence[str], values: Sequence):
+        object.__setattr__(self, "_values", dict(zip(names, values, strict=True)))
+
+    def __getattr__(self, name):
+        try:
+            return self._values[name]
+        except KeyError:
+            raise AttributeError(f"no field {name!r} (fields: {', '.join(self._values)})") from None
+
+    def __setattr__(self, name, value):
+        raise AttributeError("Named is read only")
+
+    def __getitem__(self, name):
+        return self._values[name]
+
+    def __iter__(self):
+        return iter(self._values)
+
+    def __len__(self):
+        return len(self._values)
+
+
+class Fields:
+    """The fields of the blocks a scene uses, on one mixed space over the whole mesh."""
+
+    def __init__(self, mesh, fields: Sequence[Field]):
+        self.mesh = mesh
+        self.fields = tuple(fields)
+        self.names = tuple(f.name for f in self.fields)
+        d = mesh.geometry.dim
+        self.W = compat.mixed_space(mesh, [(f.family, f.degree, (d,) if f.vector else ())
+                                           for f in self.fields])
+        self._collapsed = {}
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.names
+
+    @property
+    def algebraic(self) -> tuple[bool, ...]:
+        """Per field, in order: taken at t_{n+1} by the integrator."""
+        return tuple(f.algebraic for f in self.fields)
+
+    @property
+    def differential(self) -> tuple[str, ...]:
+        return tuple(f.name for f in self.fields if not f.algebraic)
+
+    def sub(self, name: str):
+        """The sub-space of a field (for Dirichlet conditions)."""
+        return self.W.sub(self.names.index(name))
+
+    def collapsed(self, name: str):
+        """(collapsed space, its dofs in the mixed space) of a field (cached)."""
+        if name not in self._collapsed:
+            self._collapsed[name] = self.sub(name).collapse()
+        return self._collapsed[name]
+
+    def split(self, function) -> Named:
+        """The components of a mixed Function (or UFL expression of one), by name."""
+        return Named(self.names, ufl.split(function))
+
+    def named(self, values: Sequence) -> Named:
+        """Per-field values given in the space's order (e.g. the integrator's stage values)."""
+        return Named(self.names, values)
+
+    def tests(self) -> Named:
+        return Named(self.names, ufl.TestFunctions(self.W))
+
+    def owned_dofs(self) -> dict[str, np.ndarray]:
+        """Owned local dof indices of each field (the Newton solver's per-field norms)."""
+        return dict(zip(self.names, field_dofs(self.W).values(), strict=True))
+
+    def index_sets(self) -> dict[str, PETSc.IS]:
+        """Global indices of each field's owned dofs, e.g. for PETSc's PCFIELDSPLIT
+        (``pc.setFieldSplitIS(*fields.index_sets().items())``)."""
+        first = self.W.dofmap.index_map.local_range[0] * self.W.dofmap.index_map_bs
+        comm = self.mesh.comm
+        return {name: PETSc.IS().createGeneral((dofs + first).astype(PETSc.IntType), comm=comm)
+                for name, dofs in self.owned_dofs().items()}

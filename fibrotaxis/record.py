@@ -1,0 +1,213 @@
+"""Recorders: after every accepted step, measure the problem's state into one row (a dict keyed
+by the column names); at the end, a summary. They measure; `fibrotaxis.output` writes."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from dolfinx import fem
+
+from fibrotaxis import compat, diagnostics as D, observables as O
+from fibrotaxis.meshes import tags as T
+
+__all__ = ["DropletRecorder", "ChannelRecorder", "DROPLET_COLUMNS", "CHANNEL_COLUMNS",
+           "mean_velocity", "recorder_for"]
+
+#: the columns of a droplet scene's timeseries.csv (docs/outputs.md)
+DROPLET_COLUMNS = ["t_s", "x_c_um", "v_um_per_s", "alpha_L_deg", "alpha_R_deg", "uy_L_um",
+                   "uy_R_um", "energy", "dissipation_per_s", "wall_source_per_s", "dt_s",
+                   "newton_its", "wall_s", "err_est", "rejected"]
+#: the columns of the Turek–Hron channel's timeseries.csv
+CHANNEL_COLUMNS = ["t_s", "load", "ux_A_m", "uy_A_m", "drag_N_per_m", "lift_N_per_m", "dt_s",
+                   "newton_its", "wall_s", "err_est", "rejected"]
+#: how the channel's forces are evaluated (written to summary.json)
+FORCE_METHOD = ("consistent reaction: minus the fluid momentum residual tested with the unit "
+                "vector at the velocity nodes of the cylinder and the flag interface (0 elsewhere)")
+NAN = float("nan")
+
+
+class _Recorder:
+    """Rows, counts and time errors common to every scene."""
+
+    columns: list[str] = []
+
+    def __init__(self, problem):
+        self.problem = problem
+        self.d = problem.dimless
+        self.rows: list[dict] = []
+        self.t0_wall = time.perf_counter()
+        self.steps = self.newton_iterations = self.rejected = 0
+        self.time_errors = []        # accepted steps' err (relative to the tolerance)
+
+    def _append(self, row: dict, result, step) -> dict:
+        row.update(dt_s=step.dt * self.d.time, newton_its=result.iterations,
+                   wall_s=time.perf_counter() - self.t0_wall, err_est=step.error,
+                   rejected=step.rejections)
+        self.steps += 1
+        self.newton_iterations += result.iterations
+        self.rejected += step.rejections
+        self.time_errors.append(step.error)
+        self.rows.append(row)
+        return row
+
+    def error(self, policy) -> dict:
+        """What the run can say about its own time accuracy."""
+        adaptive = policy is not None and policy.adaptive
+        return {"time_stepping": "steady" if policy is None else
+                ("adaptive" if adaptive else "fixed"),
+                "time_tolerance": policy.tol if adaptive else None,
+                # Σ local errors: a worst-case bound on the accumulated relative time error
+                "time_error_estimate": float(np.nansum(self.time_errors) * policy.tol)
+                if adaptive else None}
+
+
+class DropletRecorder(_Recorder):
+    """A droplet's position, velocity, apparent angles, ridges and energy law after every step;
+    the surface profile at the field-output times."""
+
+    columns = DROPLET_COLUMNS
+
+    def __init__(self, problem):
+        super().__init__(problem)
+        self.L_um = self.d.length * 1e6
+        self.mass0 = O.mass(problem)
+        self.x0_um = O.centroid(problem)[0] * self.L_um
+        self.energy0 = O.energy(problem)["total"]
+        self.energy_prev, self.energy_rise = self.energy0, 0.0
+        self.deformable = problem.scene.uses("solid")
+        self.y_surface = problem.meshdata.spec.solid_thickness
+        self.surface_c = problem.boundary_dofs("c", T.SURFACE)
+        self.surface_u = problem.boundary_dofs("u", T.SURFACE) if self.deformable else None
+        self.P1v = compat.function_space(problem.mesh, "Lagrange", 1, (problem.mesh.geometry.dim,))
+        self.contact_x = []          # reference x of the last contact lines found
+        #: (t [s], E, D, S [per s]) at the initial state and after every step (energy budget)
+        self.energy_law = [self._energy_law(problem.ga.t, self.energy0)]
+
+    def surface(self) -> np.ndarray:
+        """The solid surface: rows (X, x, y, u_y), lengths in R."""
+        if self.deformable:
+            return D.surface_profile(self.problem.field("u"), self.surface_u, self.y_surface)
+        xs = np.unique(np.round(self.problem.field("c").function_space.tabulate_dof_coordinates()[
+            self.surface_c, 0], 13))
+        return np.column_stack([xs, xs, np.zeros_like(xs), np.zeros_like(xs)])
+
+    def triple_points(self, profile):
+        """Deformed x of the contact lines and u_y there, or None."""
+        crossings = D.crossings_along(self.problem.field("c"), self.surface_c)
+        if len(crossings) < 2:
+            return None
+        XL, XR = crossings[0], crossings[-1]
+        self.contact_x = [XL, XR]
+        X, x, uy = profile[:, 0], profile[:, 1], profile[:, 3]
+        return (np.interp(XL, X, x), np.interp(XR, X, x), np.interp(XL, X, uy), np.interp(XR, X, uy))
+
+    def angles(self, profile, triple) -> tuple[float, float]:
+        disp = None
+        if self.deformable:
+            disp = fem.Function(self.P1v)
+            disp.interpolate(self.problem.field("u"))
+        points = D.level_set_points(self.problem.field("c"), 0.5, disp)
+        try:
+            aL, aR, _, _ = D.apparent_angles(points, profile[:, :3], triple[:2], self.d.Cn)
+        except (ValueError, np.linalg.LinAlgError):
+            aL = aR = NAN
+        return aL, aR
+
+    def __call__(self, result, step) -> dict:
+        p, t = self.problem, self.problem.ga.t
+        energy = O.energy(p)["total"]
+        self.energy_rise = max(self.energy_rise, (energy - self.energy_prev) / abs(self.energy0))
+        self.energy_prev = energy
+        self.energy_law.append(self._energy_law(t, energy))
+        profile = self.surface()
+        triple = self.triple_points(profile)
+        aL, aR = self.angles(profile, triple) if triple else (NAN, NAN)
+        prev = self.rows[-1] if self.rows else None
+        t_s, x_um = t * self.d.time, O.centroid(p)[0] * self.L_um
+        row = {"t_s": t_s, "x_c_um": x_um,
+               "v_um_per_s": (x_um - prev["x_c_um"]) / (t_s - prev["t_s"]) if prev else 0.0,
+               "alpha_L_deg": aL, "alpha_R_deg": aR,
+               "uy_L_um": triple[2] * self.L_um if triple else NAN,
+               "uy_R_um": triple[3] * self.L_um if triple else NAN}
+        row.update(zip(("energy", "dissipation_per_s", "wall_source_per_s"), self.energy_law[-1][1:]))
+        return self._append(row, result, step)
+
+    def _energy_law(self, t, energy):
+        rates = O.energy_rates(self.problem)
+        return (t * self.d.time, energy, rates["dissipation"] / self.d.time,
+                rates["wall_source"] / self.d.time)
+
+    def summary(self) -> dict:
+        return {"velocity_um_per_s": self.velocity(),
+                "travel_um": self.rows[-1]["x_c_um"] - self.x0_um if self.rows else 0.0,
+                "mass_drift_rel": abs(O.mass(self.problem) - self.mass0) / abs(self.mass0),
+                "energy_increase_max": self.energy_rise,
+                "energy_budget": {k: v / abs(self.energy0) for k, v in
+                                  D.energy_budget(*np.array(self.energy_law).T).items()}}
+
+    def error(self, policy) -> dict:
+        out = super().error(policy)
+        out.update({k: v for k, v in self.summary().items()
+                    if k not in ("velocity_um_per_s", "travel_um")})
+        out["h_over_eps_at_contact_lines"] = self.contact_resolution()
+        return out
+
+    def contact_resolution(self):
+        """h/ε of the solid-surface facets within 2ε of the last contact lines (None without)."""
+        if not self.contact_x:
+            return None
+        Cn, md = self.d.Cn, self.problem.meshdata
+        return D.facet_size_near(md.mesh, md.facet_tags, T.SURFACE, self.contact_x, 2 * Cn) / Cn
+
+    def velocity(self) -> float:
+        if len(self.rows) < 2:
+            return NAN
+        return mean_velocity([r["t_s"] for r in self.rows], [r["x_c_um"] for r in self.rows])
+
+
+def mean_velocity(t, x) -> float:
+    """Mean velocity over the last half of the simulated time: the displacement
+    x(t_end) − x(t_end/2) over t_end/2 (x linear between steps), which does not depend on where
+    the steps fall (a least-squares slope does, when the motion is slow). Units of x / t."""
+    t, x = np.asarray(t), np.asarray(x)
+    return float((x[-1] - np.interp(t[-1] / 2, t, x)) / (t[-1] / 2))
+
+
+class ChannelRecorder(_Recorder):
+    """The Turek–Hron quantities after every step (or continuation step), in SI."""
+
+    columns = CHANNEL_COLUMNS
+    #: the bodies the forces act on
+    BODY = (T.CYLINDER, T.FLAG)
+    QUANTITIES = CHANNEL_COLUMNS[2:6]
+
+    def __call__(self, result, step, load=None) -> dict:
+        p, d = self.problem, self.d
+        t = p.ga.t
+        tip = O.point_value(p, "u", p.meshdata.spec.tip) * d.length \
+            if p.scene.uses("solid") else np.full(2, np.nan)
+        force = O.reaction(p, self.BODY) * d.stress * d.length
+        row = {"t_s": t * d.time, "load": p.loads.at(t) if load is None else load,
+               "ux_A_m": tip[0], "uy_A_m": tip[1], "drag_N_per_m": force[0],
+               "lift_N_per_m": force[1]}
+        return self._append(row, result, step)
+
+    def summary(self) -> dict:
+        if not self.rows:
+            return {}
+        last = self.rows[-1]
+        out = {name: None if np.isnan(last[name]) else float(last[name]) for name in self.QUANTITIES}
+        out["force_method"] = FORCE_METHOD
+        if not self.problem.steady:
+            late = [r for r in self.rows if r["t_s"] >= last["t_s"] / 2]
+            for name in self.QUANTITIES:
+                values = [r[name] for r in late]
+                out[f"{name}_range_last_half"] = [float(min(values)), float(max(values))]
+        return out
+
+
+def recorder_for(problem):
+    """The scene's recorder: the channel's, or a droplet's."""
+    kind = problem.scene["geometry"]["kind"]
+    return ChannelRecorder(problem) if kind == "turek_hron" else DropletRecorder(problem)

@@ -1,0 +1,75 @@
+"""Reading a scene as written: the built-in TOMLs (package `fibrotaxis.scenes`) or a file, and
+``section.key=value`` overrides on the raw data. Nothing here validates (see `rules`)."""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from .schema import SceneError
+
+__all__ = ["builtin_names", "read_raw", "parse_override", "apply_overrides"]
+
+
+def builtin_names() -> list[str]:
+    """Names of the scenes shipped with the package (one per paper figure and validation)."""
+    folder = resources.files("fibrotaxis.scenes")
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def read_raw(name_or_path: str | Path) -> tuple[dict, str]:
+    """The scene as written (TOML data, not validated) and its label."""
+    path = Path(name_or_path)
+    if path.suffix == ".toml" or path.exists():
+        if not path.is_file():
+            raise SceneError(f"scene file '{path}' does not exist")
+        text, label = path.read_text(), str(path)
+    else:
+        names = builtin_names()
+        if str(name_or_path) not in names:
+            near = difflib.get_close_matches(str(name_or_path), names, n=1)
+            hint = f" (closest: '{near[0]}')" if near else ""
+            raise SceneError(f"unknown scene '{name_or_path}'{hint}; built-in scenes: "
+                             + ", ".join(names) + ", or a path to a .toml file")
+        text = resources.files("fibrotaxis.scenes").joinpath(f"{name_or_path}.toml").read_text()
+        label = str(name_or_path)
+    try:
+        return tomllib.loads(text), label
+    except tomllib.TOMLDecodeError as err:
+        raise SceneError(f"scene '{label}' is not valid TOML: {err}") from None
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """``"section.key=value"`` → (``"section.key"``, value); the value is read as TOML, and as a
+    bare string when it is not TOML (so ``numerics.resolution=fine`` needs no quotes)."""
+    if "=" not in text:
+        raise SceneError(f"--set '{text}' is not of the form section.key=value")
+    key, raw = (s.strip() for s in text.split("=", 1))
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+def apply_overrides(data: dict, overrides: dict[str, Any] | list[str] | None) -> dict:
+    """Return a copy of the raw scene with ``{"section.key": value}`` (or ``--set`` strings)
+    applied. Unknown keys are caught by validation, not here."""
+    data = copy.deepcopy(data)
+    if not overrides:
+        return data
+    if isinstance(overrides, (list, tuple)):
+        overrides = dict(parse_override(s) for s in overrides)
+    for dotted, value in overrides.items():
+        section, _, key = dotted.partition(".")
+        if not key:
+            raise SceneError(f"--set key '{dotted}' must be section.key")
+        table = data.setdefault(section, {})
+        if not isinstance(table, dict):
+            raise SceneError(f"'{section}' is not a table")
+        table[key] = value
+    return data

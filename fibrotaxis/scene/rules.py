@@ -1,0 +1,338 @@
+"""Validation: the blocks and sections a scene has, each table against its keys (`sections`),
+then the cross-key rules, one function each, in the order of :data:`RULES` on the complete
+scene (defaults filled in). Every failure is a :class:`SceneError` with one line naming the
+key, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import itertools
+from typing import Any
+
+from fibrotaxis.geometry import (MIN_POINTS_PER_EPS, THETA0_WITHOUT_WETTING_DEG, cap_extent,
+                                 mesh_sizes, relaxed_radius)
+
+from .load import apply_overrides
+from .schema import SceneError, block_needs, fail, physics_blocks, schema, wanted_sections
+from .sections import check_fibers, check_table, nearest
+
+__all__ = ["validate", "sweep_points", "strip_none"]
+
+
+def _check_blocks(physics: list) -> None:
+    known = physics_blocks()
+    for block in physics:
+        if block not in known:
+            fail(f"'scene.physics' has unknown block {block!r}" + nearest(str(block), known))
+        for need in block_needs(block):
+            if need not in physics:
+                fail(f"'scene.physics': block '{block}' needs '{need}' as well")
+
+
+def validate(data: dict) -> dict:
+    """Check a raw scene table and return it complete (defaults filled in, floats as float).
+
+    Raises :class:`SceneError` with one line naming the key, the value and the allowed range.
+    """
+    if not isinstance(data, dict):
+        fail("a scene must be a TOML table")
+    sections = schema()
+    for section in data:
+        if section not in sections:
+            fail(f"unknown section '[{section}]'" + nearest(section, sections))
+
+    out = {"scene": check_table("scene", data.get("scene", {}), sections["scene"])}
+    physics = out["scene"]["physics"]
+    _check_blocks(physics)
+    kind = data.get("geometry", {}).get("kind", "layer")
+    if kind == "turek_hron" and "cahn_hilliard" in physics:
+        fail("'scene.physics': the turek_hron channel is single phase (no 'cahn_hilliard')")
+    wanted = wanted_sections(physics, kind)
+    for section in data:
+        if section not in wanted:
+            fail(f"section '[{section}]' is given but the scene does not use it "
+                 f"(scene.physics = {physics}, geometry.kind = {kind!r})")
+    for section, keys in sections.items():
+        if section in wanted and section != "scene":
+            out[section] = check_table(section, data.get(section, {}), keys)
+    if "fibers" in wanted:
+        out["fibers"] = check_fibers(data["fibers"], out["fibers"], sections["fibers"],
+                                     len(out["geometry"]["box"]))
+    for rule in RULES:
+        rule(out)
+    _check_sweep(out)
+    return out
+
+
+def sweep_points(s: dict) -> list[dict[str, Any]]:
+    """The overrides of every point of the scene's sweep grid (their product), in order."""
+    grid = s["sweep"]["grid"]
+    keys = list(grid)
+    return [dict(zip(keys, values)) for values in itertools.product(*(grid[k] for k in keys))]
+
+
+def _check_sweep(s: dict) -> None:
+    """Every sweep key is a scene key, and every point of the grid a valid scene."""
+    if not s["sweep"]["grid"]:
+        return
+    sections = schema()
+    for dotted, values in s["sweep"]["grid"].items():
+        section, _, key = dotted.partition(".")
+        if section not in sections or key not in sections[section]:
+            fail(f"'sweep.grid' key '{dotted}' is not a scene key")
+        if not isinstance(values, list) or not values:
+            fail(f"'sweep.grid.\"{dotted}\"' must be a non-empty list of values")
+    base = {k: v for k, v in s.items() if k != "sweep"}
+    for point in sweep_points(s):
+        try:
+            validate(apply_overrides(strip_none(base), point))
+        except SceneError as err:
+            raise SceneError(f"sweep point {point}: {err}") from None
+
+
+def strip_none(v):
+    """`v` without its None values (the optional keys left out): TOML has no null."""
+    if isinstance(v, dict):
+        return {k: strip_none(x) for k, x in v.items() if x is not None}
+    if isinstance(v, list):
+        return [strip_none(x) for x in v]
+    return v
+
+
+# --- the cross-key rules ----------------------------------------------------------------------
+
+def _missing(section: str, key: str):
+    fail(f"missing key '{section}.{key}': {schema()[section][key].doc}")
+
+
+def _required_numbers(s: dict) -> None:
+    """The droplet geometries are scaled with the surface tension and meshed from eps."""
+    needed = [] if s["geometry"]["kind"] == "turek_hron" else [("numerics", "eps")] + (
+        [("fluid", "gamma"), ("fluid", "eta2")] if "fluid" in s else [])
+    phase_field = "cahn_hilliard" in s["scene"]["physics"]
+    for section, key in needed + ([("numerics", "M")] if phase_field else []):
+        if s[section][key] is None:
+            _missing(section, key)
+
+
+def _time_keys(s: dict) -> None:
+    """A time-stepped scene has dt and t_end; a phase field is never solved steady."""
+    if not s["numerics"]["steady"]:
+        for key in ("dt", "t_end"):
+            if s["numerics"][key] is None:
+                _missing("numerics", key)
+    elif "cahn_hilliard" in s["scene"]["physics"]:
+        fail("'numerics.steady' = true: a scene with a phase field is solved in time only")
+
+
+_CHANNEL_KEYS = ("cylinder_centre", "cylinder_radius", "flag_size")
+
+
+def _channel_keys(s: dict) -> None:
+    """The cylinder and the flag belong to the turek_hron channel only."""
+    geo = s["geometry"]
+    if geo["kind"] == "turek_hron":
+        _channel(s)
+        return
+    for key in _CHANNEL_KEYS:
+        if geo[key] is not None:
+            fail(f"'geometry.{key}' is given but geometry.kind = {geo['kind']!r} "
+                 "(it belongs to 'turek_hron')")
+
+
+def _channel(s: dict) -> None:
+    """The Turek-Hron channel: 2D, single phase, the cylinder and the flag inside the channel."""
+    geo = s["geometry"]
+    for key in _CHANNEL_KEYS:
+        if geo[key] is None:
+            _missing("geometry", key)
+    if len(geo["box"]) != 2:
+        fail(f"'geometry.box' = {geo['box']}: the turek_hron channel is 2D (length, height)")
+    if geo["solid_thickness"] is not None or geo["symmetric_mesh"]:
+        fail("'geometry.solid_thickness' and 'geometry.symmetric_mesh' belong to the layer, "
+             "not to the turek_hron channel")
+    (L, H), (cx, cy), r = geo["box"], geo["cylinder_centre"], geo["cylinder_radius"]
+    length, thickness = geo["flag_size"]
+    if not (r < cx and cx + r + length < L and r < cy < H - r):
+        fail(f"'geometry': the cylinder (centre {geo['cylinder_centre']}, radius {r:g}) and the "
+             f"flag (length {length:g}) must lie inside the channel box = {geo['box']}")
+    if not thickness < r:
+        fail(f"'geometry.flag_size': thickness {thickness:g} must be smaller than the cylinder "
+             f"radius {r:g}")
+    gravity = s["solid"]["gravity"] if "solid" in s else None
+    if gravity is not None and len(gravity) != 2:
+        fail(f"'solid.gravity' = {gravity} must have 2 components in the 2D channel")
+    if s["inflow"]["mean_velocity"] == 0 and not (gravity and any(gravity)):
+        fail("'inflow.mean_velocity' = 0 and no 'solid.gravity': nothing loads the channel")
+
+
+def _inflow(s: dict) -> None:
+    """The tube's inflow is given by its capillary number, the channel's by its velocity."""
+    if "inflow" not in s:
+        return
+    kind = s["geometry"]["kind"]
+    own, other = ("Ca", "mean_velocity") if kind == "tube" else ("mean_velocity", "Ca")
+    if s["inflow"][own] is None:
+        _missing("inflow", own)
+    if s["inflow"][other] is not None:
+        fail(f"'inflow.{other}' does not apply to geometry.kind = {kind!r}")
+
+
+def _tube(s: dict) -> None:
+    """The tube: 2D, rigid, its interface inside it."""
+    geo = s["geometry"]
+    if geo["kind"] != "tube":
+        return
+    if len(geo["box"]) != 2:
+        fail(f"'geometry.box' = {geo['box']}: the axisymmetric tube is 2D (length, radius)")
+    if "solid" in s["scene"]["physics"]:
+        fail("'scene.physics': the capillary tube is rigid, it has no 'solid' block")
+    if geo["solid_thickness"] is not None:
+        fail("'geometry.solid_thickness' is given but the tube has no solid")
+    if "interface" in s and not s["interface"]["x0"] < geo["box"][0]:
+        fail(f"'interface.x0' = {s['interface']['x0']:g} must be inside the tube "
+             f"(< {geo['box'][0]:g})")
+
+
+def _layer_solid(s: dict) -> None:
+    """On the layer, a solid block and a solid thickness come together, the layer in the box."""
+    geo = s["geometry"]
+    if geo["kind"] != "layer":
+        return
+    t = geo["solid_thickness"]
+    if "solid" not in s["scene"]["physics"]:
+        if t is not None:
+            fail("'geometry.solid_thickness' is given but scene.physics has no 'solid' block")
+        return
+    if t is None:
+        fail("missing key 'geometry.solid_thickness': the scene has a solid")
+    if t >= geo["box"][1]:
+        fail(f"'geometry.solid_thickness' = {t:g} must be smaller than the box height "
+             f"box[1] = {geo['box'][1]:g}")
+
+
+def _stiffness(s: dict) -> None:
+    """The solid's modulus: uniform E, or a linear profile from E_left to E_right."""
+    if "solid" not in s["scene"]["physics"]:
+        return
+    solid = s["solid"]
+    uniform = solid["E"] is not None
+    profile = solid["E_left"] is not None or solid["E_right"] is not None
+    if uniform == profile or (profile and None in (solid["E_left"], solid["E_right"])):
+        fail("'solid': give either E (uniform) or both E_left and E_right (linear in x)")
+
+
+def _step_sizes(s: dict) -> None:
+    """dt_min <= dt <= dt_max, and dt <= t_end."""
+    num = s["numerics"]
+    if num["steady"]:
+        return
+    if num["dt"] > num["t_end"]:
+        fail(f"'numerics.dt' = {num['dt']:g} must not exceed 'numerics.t_end' = {num['t_end']:g}")
+    if num["dt_min"] is not None and num["dt_min"] > num["dt"]:
+        fail(f"'numerics.dt_min' = {num['dt_min']:g} must not exceed 'numerics.dt' = {num['dt']:g}")
+    if num["dt_max"] is not None and num["dt_max"] < num["dt"]:
+        fail(f"'numerics.dt_max' = {num['dt_max']:g} must be at least 'numerics.dt' = {num['dt']:g}")
+
+
+def _resolution(s: dict) -> None:
+    """The mesh resolves the interface width: h_interface <= eps / MIN_POINTS_PER_EPS."""
+    eps, h = s["numerics"]["eps"], mesh_sizes(s)["h_interface"]
+    if "cahn_hilliard" in s["scene"]["physics"] and h > eps / MIN_POINTS_PER_EPS * (1 + 1e-12):
+        fail(f"'numerics.h_interface' = {h:g} does not resolve the interface width "
+             f"'numerics.eps' = {eps:g}: must be <= eps/{MIN_POINTS_PER_EPS:g} = "
+             f"{eps / MIN_POINTS_PER_EPS:g}")
+
+
+def _droplet_extent(s: dict) -> tuple[float, float, float]:
+    """x range and top of the initial droplet, a free one or a cap (its angle defaulted here)."""
+    d, eps = s["droplet"], s["numerics"]["eps"]
+    base = s["geometry"]["solid_thickness"] or 0.0
+    if d["y0"] is None:
+        if d["theta0_deg"] is None:
+            d["theta0_deg"] = (s["wetting"]["theta_deg"] if "wetting" in s
+                               else THETA0_WITHOUT_WETTING_DEG)
+        return cap_extent(d["R"], d["theta0_deg"], d["x0"], base)
+    if d["theta0_deg"] is not None:
+        fail("'droplet': give theta0_deg (a cap on the surface) or y0 (a free droplet), not both")
+    if d["y0"] - d["R"] - eps < 0:
+        fail(f"'droplet.y0' = {d['y0']:g}: a free droplet of radius {d['R']:g} must clear "
+             f"the surface by eps = {eps:g}")
+    return d["x0"] - d["R"], d["x0"] + d["R"], base + d["y0"] + d["R"]
+
+
+def _droplet_fits(s: dict) -> None:
+    """The initial droplet, with eps around it, inside the box."""
+    if "droplet" not in s:
+        return
+    d, eps, (Lx, Ly) = s["droplet"], s["numerics"]["eps"], s["geometry"]["box"][:2]
+    x_lo, x_hi, top = _droplet_extent(s)
+    if x_lo - eps < 0 or x_hi + eps > Lx:
+        fail(f"'droplet': the cap (x0 = {d['x0']:g}, R = {d['R']:g}, theta0 = "
+             f"{d['theta0_deg']:g} deg) spans x in [{x_lo:g}, {x_hi:g}]; with eps it must fit "
+             f"in [0, box[0] = {Lx:g}]")
+    if top + eps > Ly:
+        fail(f"'droplet': the cap reaches y = {top:g} (+ eps); the box height box[1] is {Ly:g}")
+
+
+def _relaxed_cap_fits(s: dict) -> None:
+    """A cap started away from its contact angle still fits the box once relaxed to it."""
+    if "droplet" not in s or "wetting" not in s:
+        return
+    d, eps, geo = s["droplet"], s["numerics"]["eps"], s["geometry"]
+    theta = s["wetting"]["theta_deg"]
+    if d["y0"] is not None or theta == d["theta0_deg"]:
+        return
+    R_eq = relaxed_radius(d["R"], d["theta0_deg"], theta, len(geo["box"]))
+    x_lo, x_hi, top = cap_extent(R_eq, theta, d["x0"], geo["solid_thickness"] or 0.0)
+    if x_lo - eps < 0 or x_hi + eps > geo["box"][0] or top + eps > geo["box"][1]:
+        fail(f"'droplet.theta0_deg' = {d['theta0_deg']:g}: relaxed to 'wetting.theta_deg' = "
+             f"{theta:g} the cap spans x in [{x_lo:g}, {x_hi:g}], y up to {top:g}; with eps "
+             f"it must fit in the box {geo['box']}")
+
+
+def _droplet_path(s: dict) -> None:
+    """The droplet's path is an x range inside the box."""
+    if "droplet" not in s or s["droplet"]["path"] is None:
+        return
+    a, b = s["droplet"]["path"]
+    Lx = s["geometry"]["box"][0]
+    if not (0 <= a < b <= Lx):
+        fail(f"'droplet.path' = {s['droplet']['path']} must satisfy 0 <= a < b <= box[0] = {Lx:g}")
+
+
+def _symmetric_mesh(s: dict) -> None:
+    """The mirrored mesh: a 2D layer with the droplet and its path centred."""
+    geo = s["geometry"]
+    if not geo["symmetric_mesh"]:
+        return
+    Lx, mid = geo["box"][0], geo["box"][0] / 2
+    if "droplet" in s:
+        d = s["droplet"]
+        a, b = d["path"] if d["path"] is not None else (mid, mid)
+        if abs(d["x0"] - mid) > 1e-12 * Lx or abs(a + b - Lx) > 1e-12 * Lx:
+            fail(f"'geometry.symmetric_mesh' = true needs the droplet (x0 = {d['x0']:g}) and "
+                 f"its path centred at box[0]/2 = {mid:g}")
+    if len(geo["box"]) != 2:
+        fail("'geometry.symmetric_mesh' = true is available in 2D only")
+    if geo["kind"] == "tube":
+        fail("'geometry.symmetric_mesh' applies to the layer box, not the tube")
+
+
+def _mesh_motion(s: dict) -> None:
+    """The fluid's equations are in ALE form on the moving mesh of a deformable solid."""
+    physics = s["scene"]["physics"]
+    if "solid" in physics and "mesh_motion" not in physics:
+        fail("a deformable solid needs the 'mesh_motion' block")
+
+
+def _static_wetting(s: dict) -> None:
+    """The dynamic wall condition is implemented on rigid walls only."""
+    if "solid" in s["scene"]["physics"] and "wetting" in s and s["wetting"]["D_w"] > 0:
+        fail("on a deformable solid the wetting condition is static ('wetting.D_w' = 0)")
+
+
+#: the cross-key rules, in the order they are checked (the first failure is reported)
+RULES = (_required_numbers, _time_keys, _channel_keys, _inflow, _tube, _layer_solid, _stiffness,
+         _step_sizes, _resolution, _droplet_fits, _relaxed_cap_fits, _droplet_path,
+         _symmetric_mesh, _mesh_motion, _static_wetting)

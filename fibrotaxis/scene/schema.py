@@ -1,0 +1,202 @@
+"""What a scene may contain: every section with its keys, and which sections a scene has.
+
+The core sections are declared here; the physics blocks (`fibrotaxis.blocks`) bring their own
+sections (fluid, solid, fibers, wetting), added by :func:`schema`. The blocks are read lazily,
+inside the functions: they import `fibrotaxis.scene.keys`, which imports this package, so the
+scene must import cleanly before (or while) the blocks are.
+"""
+
+from __future__ import annotations
+
+from typing import NoReturn
+
+from fibrotaxis.geometry import RESOLUTIONS
+
+from .keys import (FLOAT, REQUIRED, Key, choice, closed_interval, each, non_negative,
+                   open_interval, positive)
+
+__all__ = ["SceneError", "fail", "GEOMETRY_KINDS", "ALWAYS", "schema", "section_keys", "physics_blocks",
+           "block_needs", "wanted_sections", "section_use"]
+
+
+class SceneError(ValueError):
+    """A scene that cannot be run: the message names the key, the value and what is allowed."""
+
+
+def fail(message: str) -> NoReturn:
+    raise SceneError(message)
+
+
+#: geometry kinds, each with its mesh builder (fibrotaxis.meshes) and boundary conditions
+GEOMETRY_KINDS = {
+    "layer": "box with a solid layer at the bottom",
+    "tube": "axisymmetric capillary",
+    "turek_hron": "channel with a cylinder and an elastic flag (FSI benchmark)",
+}
+
+#: sections every scene has (others are present only when the scene's physics needs them)
+ALWAYS = ("scene", "geometry", "numerics", "outputs", "sweep")
+#: the core sections only some scenes have: section -> (block that needs it or None, whether
+#: on the layer or on the other kinds). The tube's and the channel's boundaries are fixed:
+#: they have an inflow instead; the phase field starts as a droplet on the layer.
+_CONDITIONAL = {
+    "droplet": ("cahn_hilliard", True),
+    "interface": ("cahn_hilliard", False),
+    "boundary": (None, True),
+    "inflow": (None, False),
+}
+
+#: the [scene] table but its `physics` list, whose doc names the registered blocks
+_SCENE = {
+    "name": Key(str, "", None, "short name"),
+    "description": Key(str, "", None, "what the scene shows"),
+}
+
+_CORE: dict[str, dict[str, Key]] = {
+    "geometry": {
+        "kind": Key(str, "layer", choice(*GEOMETRY_KINDS),
+                    "; ".join(f"{kind}: {doc}" for kind, doc in GEOMETRY_KINDS.items())),
+        "box": Key(list, REQUIRED, each(positive, (2, 3)),
+                   "box size [m]: x, y (vertical) and, in 3D, z"),
+        "solid_thickness": Key(FLOAT, None, positive, "solid layer thickness [m]"),
+        "symmetric_mesh": Key(bool, False, None, "mirror the mesh about x = box[0]/2"),
+        "cylinder_centre": Key(list, None, each(positive, (2,)),
+                               "turek_hron: centre of the rigid cylinder [m]"),
+        "cylinder_radius": Key(FLOAT, None, positive, "turek_hron: cylinder radius [m]"),
+        "flag_size": Key(list, None, each(positive, (2,)),
+                         "turek_hron: flag length (from the cylinder's rightmost point) and "
+                         "thickness [m]"),
+    },
+    "droplet": {
+        "R": Key(FLOAT, REQUIRED, positive, "radius of the circular cap [m]; the length scale"),
+        "theta0_deg": Key(FLOAT, None, open_interval(0.0, 180.0),
+                          "initial cap angle [deg] (default: wetting.theta_deg; otherwise the "
+                          "mesh is refined along the caps it relaxes through)"),
+        "x0": Key(FLOAT, REQUIRED, None, "x of the cap's centre [m]"),
+        "y0": Key(FLOAT, None, positive,
+                  "a free droplet: height of its centre above the surface [m] (default: a cap)"),
+        "path": Key(list, None, each(non_negative, (2,)),
+                    "x range [m] the droplet may travel, refined (default: the cap itself)"),
+    },
+    "interface": {
+        "x0": Key(FLOAT, REQUIRED, positive, "initial position of the flat interface [m] (tube)"),
+    },
+    "inflow": {
+        "Ca": Key(FLOAT, None, positive, "tube: capillary number Vbar eta1 / gamma of the inflow"),
+        "profile": Key(str, "parabolic", choice("parabolic"), "inlet velocity profile"),
+        "mean_velocity": Key(FLOAT, None, non_negative,
+                             "turek_hron: mean inflow velocity Ubar [m/s] (peak 1.5 Ubar)"),
+        "ramp_s": Key(FLOAT, 2.0, non_negative,
+                      "turek_hron: the inflow rises as (1 - cos(pi t / ramp_s)) / 2 for "
+                      "t < ramp_s [s] (0: none)"),
+    },
+    "boundary": {
+        "top": Key(str, "no_slip", choice("no_slip", "slip"), "fluid top wall"),
+        "sides": Key(str, "slip", choice("slip", "no_slip"),
+                     "lateral walls: slip = zero normal velocity and tangential traction"),
+        "bottom": Key(str, "clamped", choice("clamped", "roller"),
+                      "solid bottom: clamped (u = 0) or roller (u_y = 0)"),
+    },
+    "numerics": {
+        "eps": Key(FLOAT, None, positive, "interface width eps [m] (with cahn_hilliard)"),
+        "M": Key(FLOAT, None, positive, "Cahn-Hilliard mobility [m^3 s/kg] (with cahn_hilliard)"),
+        "resolution": Key(str, "coarse", choice(*RESOLUTIONS), "mesh preset"),
+        "h_interface": Key(FLOAT, None, positive,
+                           "mesh size at the interfaces [m] (default: eps / preset factor; "
+                           "turek_hron: at the cylinder and flag, flag thickness / factor)"),
+        "h_far": Key(FLOAT, None, positive, "mesh size far from the interfaces [m]"),
+        "steady": Key(bool, False, None,
+                      "solve for the steady state (zero time derivatives, Newton with "
+                      "continuation in the load) instead of time stepping"),
+        "dt": Key(FLOAT, None, positive,
+                  "time step [s] (unless steady): the step (fixed), or the first step (adaptive)"),
+        "t_end": Key(FLOAT, None, positive, "end time [s] (unless steady)"),
+        "time_stepping": Key(str, "adaptive", choice("adaptive", "fixed"),
+                             "error-controlled steps, or fixed ones (reached by a start-up ramp)"),
+        "time_tolerance": Key(FLOAT, 1e-3, open_interval(0.0, 1.0),
+                              "adaptive: local error per step, relative to each field's size"),
+        "dt_min": Key(FLOAT, None, positive,
+                      "adaptive: smallest step [s] before the run stops (default dt / 10^6)"),
+        "dt_max": Key(FLOAT, None, positive, "adaptive: largest step [s] (default t_end / 10)"),
+        "rho_inf": Key(FLOAT, 0.5, closed_interval(0.0, 1.0), "generalized-alpha spectral radius"),
+        "quadrature_degree": Key(int, 4, positive, "quadrature degree of every form"),
+        "newton_rtol": Key(FLOAT, 1e-3, positive, "Newton: per-field residual relative to the first"),
+        "newton_atol": Key(FLOAT, 5e-6, positive, "Newton: per-field residual, absolute"),
+        "newton_stol": Key(FLOAT, 1e-3, non_negative, "Newton: step norm (0: off)"),
+        "newton_max_it": Key(int, 25, positive, "Newton: iterations per attempt"),
+        "newton_linesearch": Key(str, "bt", choice("bt", "basic"),
+                                 "Newton: backtracking line search, or full steps"),
+        "mesh_extension": Key(FLOAT, 1e-9, positive,
+                              "weight of the fluid mesh's harmonic extension (small: the "
+                              "kinematic condition holds to that relative accuracy)"),
+        "mesh_stiffening": Key(FLOAT, 0.0, closed_interval(0.0, 3.0),
+                               "exponent chi of the mesh extension's weight (cell area)^-chi: "
+                               "stiffer small cells near the solid (0: harmonic)"),
+        "capillary_force": Key(str, "potential", choice("potential", "korteweg"),
+                               "surface tension as c grad(mu) (with the Korteweg traction on a "
+                               "deformable wall), or as the paper's Korteweg stress"),
+    },
+    "outputs": {
+        "every": Key(int, 10, positive, "write fields every n accepted steps"),
+        "fields": Key(bool, True, None, "write fields for ParaView"),
+        "pictures": Key(bool, True, None, "draw pictures"),
+    },
+    "sweep": {
+        "grid": Key(dict, {}, None, "key -> list of values; the figure scripts run the product"),
+    },
+}
+
+
+def _blocks() -> dict:
+    """The registered physics blocks, imported on first use (see the module's doc)."""
+    from fibrotaxis.blocks import BLOCKS
+    return BLOCKS
+
+
+def physics_blocks() -> tuple[str, ...]:
+    """The names of the physics blocks a scene may compose, in the residual's order."""
+    return tuple(_blocks())
+
+
+def block_needs(name: str) -> tuple[str, ...]:
+    """The blocks that block `name` needs to be present as well."""
+    return _blocks()[name].needs
+
+
+def schema() -> dict[str, dict[str, Key]]:
+    """Every section's keys: [scene], the registered blocks' sections, the other core ones."""
+    blocks = _blocks()
+    out = {"scene": dict(_SCENE, physics=Key(list, REQUIRED, None,
+                                             "physics blocks used: " + ", ".join(blocks)))}
+    for block in blocks.values():
+        out.update({section: block.keys.get(section, {}) for section in block.sections})
+    out.update(_CORE)
+    return out
+
+
+def section_keys(section: str) -> dict[str, Key]:
+    """The keys of one section (KeyError for an unknown one)."""
+    return schema()[section]
+
+
+def wanted_sections(physics, kind: str) -> set[str]:
+    """The sections a scene with these (known) blocks and geometry kind has, exactly."""
+    blocks = _blocks()
+    wanted = set(ALWAYS)
+    for name in physics:
+        wanted.update(blocks[name].sections)
+    for section, (block, on_layer) in _CONDITIONAL.items():
+        if (block is None or block in physics) and (kind == "layer") == on_layer:
+            wanted.add(section)
+    return wanted
+
+
+def section_use(section: str) -> str:
+    """Which scenes have the section, in words (for the docs)."""
+    if section in ALWAYS:
+        return "every scene"
+    if section in _CONDITIONAL:
+        block, on_layer = _CONDITIONAL[section]
+        where = "geometry.kind = 'layer'" if on_layer else "geometry.kind other than 'layer'"
+        return f"block '{block}' with {where}" if block else where
+    return " and ".join(f"block '{b.name}'" for b in _blocks().values() if section in b.sections)
