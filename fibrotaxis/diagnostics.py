@@ -108,9 +108,7 @@ def contact_angle(points: np.ndarray, y_wall: float, exclude: float) -> tuple[fl
     above y_wall + exclude (the diffuse contact-line region is left out; `exclude` = ε), and
     θ the angle at which that circle meets the wall: cos θ = (y_wall − y_centre) / radius (the
     macroscopic angle; the tangent of the fitted circle at its intersection with the wall).
-    On the interpolated equilibrium profile of a cap (no solve) it returns θ to 0.03° at
-    h = ε/2 and 0.01° at h = ε/3 for θ in 45°–135° (tests/test_fluid.py); excluding 0.5, 2
-    or 3 ε instead of ε changes relaxed angles by < 0.05° at h ≤ ε/3."""
+    Its accuracy on exact caps and its sensitivity to `exclude`: docs/verification.md."""
     above = points[points[:, 1] > y_wall + exclude]
     if len(above) < 5:
         raise ValueError(f"only {len(above)} contour points above the wall: lower `exclude`")

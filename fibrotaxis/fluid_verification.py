@@ -17,8 +17,8 @@ from .meshing import mesh_spec
 from .parameters import dimensionless
 from .stepping import march
 
-#: a cheap glycerol-air set-up (R = 160 µm): a mobility giving Pe ≈ 9 relaxes contact lines in a
-#: few time units (the equilibrium does not depend on Pe)
+#: a cheap glycerol-air set-up (R = 160 µm): a mobility giving Pe ≈ 9, which relaxes contact
+#: lines in a few time units; the equilibrium does not depend on Pe
 FAST = {"numerics.M": 2e-9, "numerics.dt": 5e-3, "numerics.time_stepping": "fixed"}
 
 
@@ -107,21 +107,20 @@ def laplace_pressure(r: Run) -> float:
 
 
 def droplet_radius(r: Run) -> float:
-    """Radius of the circle fitted to the c = 1/2 contour (a free droplet shrinks by 0.07 Cn:
+    """Radius of the circle fitted to the c = 1/2 contour (a free droplet shrinks by O(Cn):
     part of its mass dissolves into the air, at the chemical potential of its Laplace pressure)."""
     return D.fit_circle(D.level_set_points(r.problem.field("c")))[1]
 
 
-#: the sessile droplet's relaxation time: at Pe ≈ 9 (FAST) the angle moves < 0.05° over t in
-#: [6, 8] at h <= eps/3. The end state does not depend on Pe (Pe ≈ 0.9: the same to 0.06°);
-#: Pe ≈ 90 is still moving at t = 10, and a wall relaxation D_w only slows the contact line.
+#: the sessile droplet's relaxation time at the FAST mobility (how it was chosen:
+#: docs/verification.md, "Sessile contact angles")
 SESSILE_T_END = 8.0
 
 
 def sessile_angle(theta_deg, resolution="coarse", eps=20e-6, theta0_deg=90.0,
                   t_end=SESSILE_T_END, capillary_force=None) -> tuple[float, Run]:
     """A cap started at theta0 on a rigid wall relaxes to theta (the mesh is refined along the
-    caps it relaxes through, meshes.relaxation_caps); its angle (contact_angle) at the end, and
+    caps it relaxes through, geometry.relaxation_caps); its angle (contact_angle) at the end, and
     the run with the angle after every step in its history."""
     problem = build("rigid_droplet", dict(FAST, **{
         "wetting.theta_deg": theta_deg, "droplet.theta0_deg": theta0_deg, "numerics.eps": eps,

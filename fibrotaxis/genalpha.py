@@ -26,7 +26,7 @@ solution y_{n+1} and the quadratic extrapolation ŷ_{n+1} of the three last stat
 y_{n−1}, y_n (variable steps). Both are accurate to O(Δt³) locally, so y_{n+1} − ŷ_{n+1} is an
 O(Δt³) estimate (Milne's device, up to a constant). Extrapolating the rates instead (Adams–
 Bashforth) gives only O(Δt²): ẏ_n of generalized-α is a first-order approximation of y′(t_n)
-(measured, tests/test_stepping.py). With fewer states (the first two steps) the extrapolation
+(tests/test_stepping.py). With fewer states (the first two steps) the extrapolation
 is by y_n + Δt ẏ_n, then linear (order 2): a non-equilibrium start's first steps stay small.
 """
 

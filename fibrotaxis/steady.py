@@ -4,7 +4,7 @@ an integrator's unknown (`GeneralizedAlpha`, whose rates stay zero: the steady r
 
 The full load is tried first. When Newton fails, the increment from the last converged load is
 halved (at most `max_halvings` times in a row); after a success it doubles again, capped by what
-is left to 1. A problem Newton solves directly (Re = 20, small deflections) takes one solve.
+is left to 1.
 """
 
 from __future__ import annotations

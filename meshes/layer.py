@@ -111,8 +111,8 @@ def _geometry(spec: LayerSpec) -> None:
         gmsh.model.mesh.setPeriodic(dim, [e[1] for e in right], [e[1] for e in left], mirror)
 
 
-#: gmsh's 3D Delaunay leaves tetrahedra whose mean edge is ~1.3x the requested size (measured,
-#: gmsh 4.8 and 4.13); in 3D we ask for h/1.3 so that the volume edges, not only the surface
+#: gmsh's 3D Delaunay leaves tetrahedra larger than the requested size by about this factor
+#: (docs/numerics.md); in 3D we ask for h/1.3 so that the volume edges, not only the surface
 #: ones, meet h_interface.
 TET_EDGE_FACTOR = 1.3
 

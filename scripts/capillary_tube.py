@@ -1,6 +1,7 @@
 """Capillary-tube validation (Zhao et al. 2018 as set up in the paper's Appendix): Table 1.
 
     .venv/bin/python scripts/capillary_tube.py [--out results/capillary_tube] [--resolution coarse]
+        [--Ca 3e-3 6e-3 1.2e-2] [--t-end T]
 
 For Ca in {3e-3, 6e-3, 1.2e-2}: Ca_cl (contact line on the wall) and Ca_tip (interface on the
 axis) from the slopes of their positions over the second half of the run, beside the paper's;
@@ -9,7 +10,6 @@ the interface profiles at the end (plot), the positions against time (CSV).
 
 import argparse
 import csv
-from pathlib import Path
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
 from fibrotaxis import fluid_verification as FV
@@ -23,14 +23,19 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", default="results/capillary_tube")
     parser.add_argument("--resolution", default="coarse")
+    parser.add_argument("--Ca", type=float, nargs="+", default=list(PAPER),
+                        help="capillary numbers (the paper's: " + ", ".join(map(str, PAPER)) + ")")
+    parser.add_argument("--t-end", type=float, help="simulated time [eta1 Rc / gamma] "
+                        "(default: the meniscus travels 0.8 Rc)")
     args = parser.parse_args()
     s = scene.load("capillary_tube", {"numerics.resolution": args.resolution})
     out = output.prepare(args.out, s, dimensionless(s))
     results = []
     output.say(f"{'Ca':>8} {'Ca_cl':>10} {'paper':>9} {'err':>7} {'Ca_tip':>10} {'paper':>9} "
                f"{'err':>7} {'steps':>6} {'Newton':>7}")
-    for Ca, (cl, tip) in PAPER.items():
-        r = FV.capillary_tube(Ca, resolution=args.resolution)
+    for Ca in args.Ca:
+        cl, tip = PAPER.get(Ca, (float("nan"), float("nan")))
+        r = FV.capillary_tube(Ca, t_end=args.t_end, resolution=args.resolution)
         results.append(r)
         output.say(f"{Ca:8.2e} {r.Ca_cl:10.4e} {cl:9.2e} {100 * (r.Ca_cl / Ca - 1):6.2f}% "
                    f"{r.Ca_tip:10.4e} {tip:9.2e} {100 * (r.Ca_tip / Ca - 1):6.2f}% "

@@ -30,8 +30,6 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
-
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
 from fibrotaxis import scene as sc
 from fibrotaxis.output import say

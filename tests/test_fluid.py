@@ -1,7 +1,6 @@
 """Fluid blocks on rigid walls (fixed mesh): Laplace pressure, contact angles, mass, energy,
 rest states, extreme parameters. Coarse meshes here; the refinement studies are slow tests."""
 
-import math
 
 import numpy as np
 import pytest

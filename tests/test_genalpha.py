@@ -110,7 +110,6 @@ def test_a_tracked_product_is_conserved_exactly(tracked):
     """ȧ = −a and ∂t(a b) = 0 (the shape of the ALE mass law ∂t(J c) = 0): with the product
     advanced by the integrator (GeneralizedAlpha.track) a b stays at its initial value to
     round-off; with the chain rule a ḃ + ȧ b at the stage it drifts (at O(Δt²))."""
-    from dolfinx import fem
     from fibrotaxis import compat
     W, ga = V._ode(2, 0.1, 0.5)
     q = ufl.TestFunctions(W)

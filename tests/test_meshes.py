@@ -116,7 +116,7 @@ def test_a_relaxing_droplet_is_refined_along_its_way(theta):
 
 
 def test_tube_is_fine_where_the_interface_travels():
-    kind, scene, md = "tube", *build("tube", MPI.COMM_SELF)
+    md = build("tube", MPI.COMM_SELF)[-1]
     m, spec = md.mesh, md.spec
     facets = md.facet_tags.indices[md.facet_tags.values == T.SURFACE]
     pts = compat.entity_coordinates(m, 1, facets)

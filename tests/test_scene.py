@@ -2,6 +2,7 @@
 
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 import tomli_w
@@ -153,3 +154,10 @@ def test_resolution_presets_set_h_at_the_interface():
          for r in scene.RESOLUTIONS}
     assert h["coarse"] == pytest.approx(10e-6) and h["medium"] == pytest.approx(20e-6 / 3)
     assert h["coarse"] / h["medium"] == pytest.approx(1.5) == h["medium"] / h["fine"]
+
+
+def test_the_scene_docs_are_current():
+    """docs/scenes.md is generated from the schema: regenerate it when a key changes."""
+    script = Path(__file__).resolve().parents[1] / "scripts" / "scene_docs.py"
+    run = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr

@@ -17,6 +17,8 @@ position::
     ctx.material       the solid's strain energy (matrix and fiber families)
     ctx.rate_of(q)     the integrator's stage rate of a quantity q of ctx.end (None if steady)
     ctx.mesh, ctx.h_interface   the mesh and its size at the interfaces (lengths in R)
+    ctx.dimless        the scene's numbers and scales (fibrotaxis.parameters)
+    ctx.constant(v)    a Constant of v on the mesh (a number or a vector)
     ctx.uses(block), ctx.scene, ctx.axisymmetric, ctx.deformable
 
 Pure Python and UFL: no dolfinx (the scene validation reads these declarations).

@@ -56,7 +56,7 @@ def set_initial_state(problem, distance=None) -> None:
 def chemical_potential_of(problem, c0) -> fem.Function:
     """μ consistent with c0 on the fluid: the L2 solution of the μ equation, static wall term
     included, mesh at rest. The first Newton solve then starts from a balanced state instead of
-    μ = 0 (a few iterations instead of tens for a cap away from its equilibrium angle)."""
+    μ = 0, and takes a few iterations, not tens."""
     Vm, _ = problem.fields.collapsed("mu")
     mu, s = ufl.TrialFunction(Vm), ufl.TestFunction(Vm)
     scene = problem.scene

@@ -81,7 +81,7 @@ class Problem:
         Yd = Yd if isinstance(Yd, Named) else self.fields.named(Yd)
         tube = self.scene["geometry"]["kind"] == "tube"
         return Context(
-            scene=self.scene, mesh=self.mesh, Y=Y, Yd=Yd,
+            scene=self.scene, dimless=self.dimless, mesh=self.mesh, Y=Y, Yd=Yd,
             end=self.fields.split(self.y), test=self.test, ale=ale or self.ale_map(Y, Yd),
             k=self.k, dx_fluid=self.dx(T.FLUID), dx_solid=self.dx(T.SOLID),
             wall=self.dS(T.SURFACE) if self.scene.uses("solid") else self.ds(T.SURFACE),

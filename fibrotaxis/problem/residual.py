@@ -6,6 +6,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable
 
+import numpy as np
+from dolfinx import fem
+from petsc4py import PETSc
+
 from fibrotaxis.blocks import BLOCKS
 from fibrotaxis.forms import interface
 
@@ -16,6 +20,7 @@ __all__ = ["Context", "compose"]
 class Context:
     """What a block's term sees (see fibrotaxis/blocks/block.py)."""
     scene: Any
+    dimless: Any              # the scene's numbers and scales (fibrotaxis.parameters)
     mesh: Any
     Y: Any                    # Named stage values
     Yd: Any                   # Named stage rates
@@ -32,6 +37,11 @@ class Context:
     material: Any
     h_interface: float
     rate_of: Callable | None  # tracked quantity → its stage rate (None when steady)
+
+    def constant(self, value):
+        """A dolfinx Constant of `value` (a number or a vector) on the mesh: changing its
+        `.value` later needs no recompilation."""
+        return fem.Constant(self.mesh, np.asarray(value, dtype=PETSc.ScalarType))
 
     def uses(self, block: str) -> bool:
         return self.scene.uses(block)

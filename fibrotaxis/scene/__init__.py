@@ -7,9 +7,9 @@ naming the key and the closest valid one. Cross-key rules (the droplet fits the 
 resolves the interface, the physics blocks agree with the sections given) are checked by
 :func:`validate` (`rules`). docs/scenes.md lists every key (scripts/scene_docs.py).
 
-    keys     Key and the range checks        load    reading the TOML, overrides
-    schema   the sections and their keys     rules   validate() and the cross-key rules
-    table    the validated Scene, load()
+    keys     Key and the range checks        load      reading the TOML, overrides
+    schema   the sections and their keys     sections  a table against its keys
+    rules    validate(), the cross-key rules table     the validated Scene, load()
 
 This package knows units and ranges, nothing of dolfinx; it reads `fibrotaxis.blocks` lazily
 (the blocks import `keys`), so either may be imported first.

@@ -13,7 +13,8 @@ from fibrotaxis.geometry import (MIN_POINTS_PER_EPS, THETA0_WITHOUT_WETTING_DEG,
                                  mesh_sizes, relaxed_radius)
 
 from .load import apply_overrides
-from .schema import SceneError, block_needs, fail, physics_blocks, schema, wanted_sections
+from .schema import (SceneError, block_needs, fail, physics_blocks, schema, section_keys,
+                     wanted_sections)
 from .sections import check_fibers, check_table, nearest
 
 __all__ = ["validate", "sweep_points", "strip_none"]
@@ -102,11 +103,13 @@ def strip_none(v):
 # --- the cross-key rules ----------------------------------------------------------------------
 
 def _missing(section: str, key: str):
-    fail(f"missing key '{section}.{key}': {schema()[section][key].doc}")
+    fail(f"missing key '{section}.{key}': {section_keys(section)[key].doc}")
 
 
 def _required_numbers(s: dict) -> None:
-    """The droplet geometries are scaled with the surface tension and meshed from eps."""
+    """Outside the channel eps (and gamma, eta2 with a fluid); with a phase field M.
+
+    The droplet geometries are scaled with the surface tension and meshed from eps."""
     needed = [] if s["geometry"]["kind"] == "turek_hron" else [("numerics", "eps")] + (
         [("fluid", "gamma"), ("fluid", "eta2")] if "fluid" in s else [])
     phase_field = "cahn_hilliard" in s["scene"]["physics"]
@@ -129,7 +132,8 @@ _CHANNEL_KEYS = ("cylinder_centre", "cylinder_radius", "flag_size")
 
 
 def _channel_keys(s: dict) -> None:
-    """The cylinder and the flag belong to the turek_hron channel only."""
+    """The cylinder and the flag belong to the turek_hron channel, which holds them and is
+    loaded (see _channel)."""
     geo = s["geometry"]
     if geo["kind"] == "turek_hron":
         _channel(s)
@@ -141,7 +145,7 @@ def _channel_keys(s: dict) -> None:
 
 
 def _channel(s: dict) -> None:
-    """The Turek-Hron channel: 2D, single phase, the cylinder and the flag inside the channel."""
+    """The Turek-Hron channel: 2D, the cylinder and the flag inside it, something loading it."""
     geo = s["geometry"]
     for key in _CHANNEL_KEYS:
         if geo[key] is None:
@@ -232,7 +236,8 @@ def _step_sizes(s: dict) -> None:
     if num["dt_min"] is not None and num["dt_min"] > num["dt"]:
         fail(f"'numerics.dt_min' = {num['dt_min']:g} must not exceed 'numerics.dt' = {num['dt']:g}")
     if num["dt_max"] is not None and num["dt_max"] < num["dt"]:
-        fail(f"'numerics.dt_max' = {num['dt_max']:g} must be at least 'numerics.dt' = {num['dt']:g}")
+        fail(f"'numerics.dt_max' = {num['dt_max']:g} must be at least "
+             f"'numerics.dt' = {num['dt']:g}")
 
 
 def _resolution(s: dict) -> None:
@@ -320,14 +325,16 @@ def _symmetric_mesh(s: dict) -> None:
 
 
 def _mesh_motion(s: dict) -> None:
-    """The fluid's equations are in ALE form on the moving mesh of a deformable solid."""
+    """A solid needs the mesh_motion block: the fluid's equations are in ALE form on the mesh
+    the solid moves."""
     physics = s["scene"]["physics"]
     if "solid" in physics and "mesh_motion" not in physics:
         fail("a deformable solid needs the 'mesh_motion' block")
 
 
 def _static_wetting(s: dict) -> None:
-    """The dynamic wall condition is implemented on rigid walls only."""
+    """On a solid the wall condition is static (D_w = 0): the dynamic one is implemented on
+    rigid walls only."""
     if "solid" in s["scene"]["physics"] and "wetting" in s and s["wetting"]["D_w"] > 0:
         fail("on a deformable solid the wetting condition is static ('wetting.D_w' = 0)")
 

@@ -15,8 +15,8 @@ from fibrotaxis.geometry import RESOLUTIONS
 from .keys import (FLOAT, REQUIRED, Key, choice, closed_interval, each, non_negative,
                    open_interval, positive)
 
-__all__ = ["SceneError", "fail", "GEOMETRY_KINDS", "ALWAYS", "schema", "section_keys", "physics_blocks",
-           "block_needs", "wanted_sections", "section_use"]
+__all__ = ["SceneError", "fail", "GEOMETRY_KINDS", "ALWAYS", "schema", "section_keys",
+           "physics_blocks", "block_needs", "wanted_sections", "section_use"]
 
 
 class SceneError(ValueError):

@@ -1,0 +1,43 @@
+"""Every script of scripts/ runs to its end at a tiny setting (so none can rot): exit status 0
+and the table or file it promises. The numbers themselves are the tests' of each module."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+SCRIPTS = Path(__file__).parents[1] / "scripts"
+
+#: script → (arguments of a tiny run, what its output must show; {out} is a temporary folder)
+TINY = {
+    "benchmark.py": (["--scene", "rigid_droplet", "--time", "0.02", "--resolutions", "coarse"],
+                     "peak RSS"),
+    "capillary_tube.py": (["--Ca", "6e-3", "--t-end", "0.02", "--out", "{out}"], "positions.csv"),
+    "convergence.py": (["time", "--scene", "rigid_droplet", "--t-end", "2e-4", "--fixed", "1e-4",
+                        "--tolerances", "1e-1", "--out", "{out}"], "work_precision.png"),
+    "mesh_table.py": (["--scenes", "rigid_droplet", "--resolutions", "coarse"], "rigid_droplet"),
+    "scene_docs.py": (["--check"], ""),
+    "static_wetting.py": (["--eps", "24e-6", "--t-end", "2e-6", "--stiffer", "10",
+                           "--out", "{out}"], "ridges.csv"),
+    "turek_hron.py": (["--cases", "cfd1", "--levels", "2", "--table-level", "2",
+                       "--out", "{out}"], "Turek-Hron"),
+    "verify_fluid.py": (["--quick", "--t-end", "0.02"], "max |error|"),
+    "verify_time_and_solid.py": ([], "stiff and extreme cases"),
+}
+
+
+def test_every_script_has_a_smoke_run():
+    assert sorted(p.name for p in SCRIPTS.glob("*.py")) == sorted(TINY)
+
+
+@pytest.mark.parametrize("script", sorted(TINY))
+def test_script_runs_at_a_tiny_setting(script, tmp_path):
+    args, expected = TINY[script]
+    args = [a.replace("{out}", str(tmp_path / "out")) for a in args]
+    env = dict(os.environ, MPLBACKEND="Agg", PYVISTA_OFF_SCREEN="true")
+    done = subprocess.run([sys.executable, str(SCRIPTS / script), *args], capture_output=True,
+                          text=True, env=env, cwd=tmp_path, timeout=900)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert expected in done.stdout, done.stdout[-3000:]
