@@ -15,9 +15,9 @@ setup: $(VENV)/.installed
 $(VENV)/.installed: pyproject.toml .ci/setup
 	bash .ci/setup $(VENV)
 
-# Fig. 3, the paper's full 6 s, with error-controlled steps (tol 1e-2: 70 steps from the paper's
-# 25 us, 7.5 min; scripts/convergence.py time measures its error) and eps = 40 um (Cn = 0.25).
-# The medium mesh (h = eps/3): on the coarse one (eps/2) the contact lines pin.
+# Fig. 3 for 3 s with error-controlled steps (tol 1e-2) and eps = 40 um (Cn = 0.25), on the
+# medium mesh (h = eps/3: on the coarse one the contact lines pin). Its cost and error:
+# docs/results.md.
 RUN_SETTINGS := --set numerics.eps=40e-6 --set numerics.time_tolerance=1e-2
 run: setup
 	$(VENV)/bin/fibrotaxis run fig3 --resolution medium $(RUN_SETTINGS) --t-end 3 --out $(OUT)/fig3

@@ -22,7 +22,7 @@ from petsc4py import PETSc
 
 import dolfinx.fem.petsc
 
-from . import compat
+from . import compat, tolerances as T
 from .genalpha import is_mixed
 
 __all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "field_dofs", "LU_OPTIONS"]
@@ -35,10 +35,10 @@ _REASONS = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if isinsta
 
 @dataclass
 class NewtonOptions:
-    rtol: float = 1e-3       # per-field residual, relative to the first iterate's
-    atol: float = 5e-6       # per-field residual, absolute
-    stol: float = 1e-3       # Newton step norm
-    max_it: int = 25
+    rtol: float = T.NEWTON_RTOL     # per-field residual, relative to the first iterate's
+    atol: float = T.NEWTON_ATOL     # per-field residual, absolute
+    stol: float = T.NEWTON_STOL     # Newton step norm
+    max_it: int = T.NEWTON_MAX_IT
     prefix: str = "fibrotaxis_"
     #: defaults for the PETSc options database (under `prefix`); user settings win
     petsc: dict = field(default_factory=lambda: {

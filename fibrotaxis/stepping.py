@@ -67,6 +67,8 @@ class FixedSteps:
     kept there), at most `max_halvings` times below the step being tried."""
 
     dt: float
+    #: the first step, as a fraction of Δt: a start from rest (the cap out of its equilibrium
+    #: with the solid flat) does not converge with the full step
     start_fraction: float = 0.01
     max_halvings: int = 6
     adaptive = False

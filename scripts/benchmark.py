@@ -6,8 +6,9 @@
 Prints dofs, steps, Newton iterations per step, seconds per step split into residual +
 Jacobian assembly, LU factorisation (MUMPS numeric + symbolic) and the rest (triangular solves,
 line search, diagnostics, Python), the peak resident memory of the process and the droplet
-velocity over the last half of the run. Defaults: fig3 with eps = 40 um and a 5 ms step (as
-`make run`), the rigid droplet with a fast mobility (Pe ~ 9) started 15 deg off equilibrium.
+velocity over the last half of the run. Defaults: fig3 with eps = 40 um and a fixed 5 ms step
+(the CI runs' settings), the rigid droplet with a fast mobility (Pe ~ 9) started 15 deg off
+equilibrium.
 """
 
 import argparse

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from typing import NoReturn
 
+from fibrotaxis import tolerances as T
 from fibrotaxis.geometry import RESOLUTIONS
 
 from .keys import (FLOAT, REQUIRED, Key, choice, closed_interval, each, non_negative,
@@ -120,10 +121,11 @@ _CORE: dict[str, dict[str, Key]] = {
         "dt_max": Key(FLOAT, None, positive, "adaptive: largest step [s] (default t_end / 10)"),
         "rho_inf": Key(FLOAT, 0.5, closed_interval(0.0, 1.0), "generalized-alpha spectral radius"),
         "quadrature_degree": Key(int, 4, positive, "quadrature degree of every form"),
-        "newton_rtol": Key(FLOAT, 1e-3, positive, "Newton: per-field residual relative to the first"),
-        "newton_atol": Key(FLOAT, 5e-6, positive, "Newton: per-field residual, absolute"),
-        "newton_stol": Key(FLOAT, 1e-3, non_negative, "Newton: step norm (0: off)"),
-        "newton_max_it": Key(int, 25, positive, "Newton: iterations per attempt"),
+        "newton_rtol": Key(FLOAT, T.NEWTON_RTOL, positive,
+                           "Newton: per-field residual relative to the first"),
+        "newton_atol": Key(FLOAT, T.NEWTON_ATOL, positive, "Newton: per-field residual, absolute"),
+        "newton_stol": Key(FLOAT, T.NEWTON_STOL, non_negative, "Newton: step norm (0: off)"),
+        "newton_max_it": Key(int, T.NEWTON_MAX_IT, positive, "Newton: iterations per attempt"),
         "newton_linesearch": Key(str, "bt", choice("bt", "basic"),
                                  "Newton: backtracking line search, or full steps"),
         "mesh_extension": Key(FLOAT, 1e-9, positive,

@@ -1,0 +1,55 @@
+"""The problem's composition: fields by name in the blocks' order, the index sets a PETSc
+fieldsplit needs, and the residual as the sum of the used blocks' terms."""
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from fibrotaxis import blocks, problem as P, scene
+
+
+@pytest.fixture(scope="module")
+def fig3():
+    return P.build(scene.load("fig3", {"numerics.eps": 40e-6}), MPI.COMM_SELF)
+
+
+def test_fields_follow_the_blocks(fig3):
+    assert fig3.fields.names == ("v", "p", "c", "mu", "u")
+    assert fig3.fields.algebraic == (False, True, False, True, False)
+    assert fig3.fields.differential == ("v", "c", "u")
+    expected = [f.name for name, b in blocks.BLOCKS.items() if fig3.scene.uses(name)
+                for f in b.fields]
+    assert list(fig3.fields.names) == expected
+
+
+def test_named_values_refuse_unknown_fields(fig3):
+    Y = fig3.fields.split(fig3.y)
+    assert set(Y) == {"v", "p", "c", "mu", "u"} and Y.c is Y["c"]
+    with pytest.raises(AttributeError, match="no field 'T'.*v, p, c, mu, u"):
+        Y.T
+
+
+def test_index_sets_partition_the_owned_dofs(fig3):
+    W = fig3.fields.W
+    n_owned = W.dofmap.index_map.size_local
+    sets = fig3.fields.index_sets()
+    indices = np.concatenate([s.getIndices() for s in sets.values()])
+    assert list(sets) == list(fig3.fields.names)
+    assert len(indices) == n_owned and len(np.unique(indices)) == n_owned
+    first = W.dofmap.index_map.local_range[0]
+    assert indices.min() == first and indices.max() == first + n_owned - 1
+    sizes = {name: s.getSize() for name, s in sets.items()}
+    assert sizes["c"] == sizes["mu"] == sizes["p"] and sizes["v"] == sizes["u"]   # P1, P2 pairs
+
+
+def test_the_residual_has_one_term_per_used_block(fig3):
+    """Leaving out a block leaves out its term: without wetting the residual has fewer
+    integrals on the interface, and the same cell integrals."""
+    data = scene.apply_overrides(scene.read_raw("fig3")[0], {"numerics.eps": 40e-6})
+    data["scene"]["physics"].remove("wetting")
+    data.pop("wetting")
+    without = P.build(scene.Scene(scene.validate(data), "fig3 without wetting"), MPI.COMM_SELF)
+    kinds = lambda F: [i.integral_type() for i in F.integrals()]  # noqa: E731
+    full, less = kinds(fig3.residual), kinds(without.residual)
+    assert full.count("cell") == less.count("cell")
+    assert full.count("interior_facet") == less.count("interior_facet") + 1
