@@ -3,6 +3,8 @@ the rates of the energy law, the fluid's force on a body, point values, speeds. 
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 import ufl
 from dolfinx import fem
@@ -127,10 +129,13 @@ def reaction(problem, tags) -> np.ndarray:
     return force
 
 
+#: per problem: tags → (φ, compiled form, nodes); compiled once, then assembled at every step
+_REACTIONS = weakref.WeakKeyDictionary()
+
+
 def _reaction_form(problem, tags):
-    """(φ, the compiled momentum residual tested with φ, the velocity nodes on `tags`), cached
-    on the problem."""
-    cache = problem.__dict__.setdefault("_reactions", {})
+    """(φ, the compiled momentum residual tested with φ, the velocity nodes on `tags`)."""
+    cache = _REACTIONS.setdefault(problem, {})
     if tags not in cache:
         V, _ = problem.fields.collapsed("v")
         phi = fem.Function(V)
