@@ -17,6 +17,10 @@ import sys
 
 from .scene import RESOLUTIONS, SceneError, builtin_names, load
 
+#: points per interface width at the contact lines below which they pin on a deformable wall
+#: (measured: docs/results.md, "Convergence in ε"; the coarse preset eps/2 pins, eps/3 moves)
+PINNING_POINTS_PER_EPS = 3.0
+
 
 def _scene_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scene", help="built-in scene name or path to a TOML file")
@@ -78,6 +82,19 @@ def cmd_mesh(args) -> int:
     return 0
 
 
+def contact_line_warning(scene) -> str | None:
+    """A warning, said before any compute, when a droplet on a deformable wall is meshed coarser
+    than the contact lines need to move (they pin: docs/results.md)."""
+    if not (scene.uses("solid") and scene.uses("wetting")):
+        return None
+    eps, h = scene["numerics"]["eps"], scene.mesh_sizes()["h_interface"]
+    if h <= eps / PINNING_POINTS_PER_EPS * (1 + 1e-12):
+        return None
+    return (f"warning: h = eps/{eps / h:.3g} at the interfaces: on a deformable wall the contact "
+            f"lines pin on meshes coarser than eps/{PINNING_POINTS_PER_EPS:g}, and the droplet's "
+            "velocity is wrong; use --resolution medium (or finer)")
+
+
 def cmd_run(args) -> int:
     scene = _load(args)
     from . import compat  # noqa: F401  (VTK before dolfinx)
@@ -87,6 +104,9 @@ def cmd_run(args) -> int:
     out = args.out or f"results/{scene.name}"
     output.say(f"scene {scene.name}: physics {', '.join(scene.physics)}\n"
                + dimensionless(scene).describe())
+    warning = contact_line_warning(scene)
+    if warning:
+        output.say(warning)
     summary = run_scene(scene, out, args.t_end)
     output.say(f"scene {scene.name}: {summary['status']}; {summary['steps']} steps, "
                f"{summary['newton_iterations']} Newton iterations, {summary['wall_s']:.0f} s wall, "

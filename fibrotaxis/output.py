@@ -45,6 +45,17 @@ def git_revision() -> str:
         return "unknown"
 
 
+def blas_library() -> str:
+    """The BLAS this process has loaded (the shared object libblas.so.3 resolves to, e.g.
+    Debian's reference BLAS or OpenBLAS), or "unknown"."""
+    try:
+        maps = Path("/proc/self/maps").read_text()
+    except OSError:
+        return "unknown"
+    paths = {line.split()[-1] for line in maps.splitlines() if "blas" in line.split("/")[-1]}
+    return ", ".join(sorted(str(Path(p).resolve()) for p in paths)) or "unknown"
+
+
 def versions() -> dict:
     import basix
     import dolfinx
@@ -60,6 +71,7 @@ def versions() -> dict:
         "ffcx": ffcx.__version__, "petsc4py": petsc4py.__version__, "mpi4py": mpi4py.__version__,
         "gmsh": ".".join(map(str, compat.gmsh_version())), "numpy": numpy.__version__,
         "python": platform.python_version(), "mpi_ranks": MPI.COMM_WORLD.size,
+        "blas": blas_library(),
     }
 
 

@@ -4,8 +4,9 @@ Newton with the backtracking line search (``newtonls`` + ``bt``: with a non-equi
 full Newton step can invert cells; ``bt`` also backs off from NaN/Inf), MUMPS LU by default.
 Every PETSc option can be changed by prefix, e.g. ``-fibrotaxis_ksp_type gmres``, from the
 command line or ``PETSc.Options()``; options already set there take precedence over ours. Our
-defaults (`NewtonOptions.petsc`) enter the options database only while the SNES reads it, so
-two solvers in one process may differ (e.g. in the line search).
+defaults (`NewtonOptions.petsc`) enter the options database only while this solver reads it
+(set-up and solves: the LU factor reads its options, e.g. MUMPS' ordering, at its first
+factorisation), so two solvers in one process may differ (e.g. in the line search).
 
 Convergence, per field as in the paper's Appendix: converged when, for every field, the residual
 norm is below ``rtol`` times its value at the first iterate or below ``atol``, or when the norm of
@@ -14,6 +15,7 @@ the Newton step is below ``stol``.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -95,22 +97,31 @@ class NewtonSolver:
         self._A = dolfinx.fem.petsc.create_matrix(self.problem.a)
 
         opts = PETSc.Options()
-        ours = [self.options.prefix + key for key in self.options.petsc
-                if not opts.hasName(self.options.prefix + key)]
-        for name in ours:
-            opts[name] = self.options.petsc[name[len(self.options.prefix):]]
+        self._ours = {self.options.prefix + key: value for key, value in self.options.petsc.items()
+                      if not opts.hasName(self.options.prefix + key)}
         snes = PETSc.SNES().create(self.comm)
         snes.setOptionsPrefix(self.options.prefix)
         snes.setFunction(self._residual, self._b)
         snes.setJacobian(self._jacobian, self._A)
         snes.setConvergenceTest(self._converged)
         snes.setTolerances(max_it=self.options.max_it)
-        snes.setFromOptions()
-        for name in ours:
-            opts.delValue(name)
+        with self._our_options():
+            snes.setFromOptions()
         self.snes = snes
         self._r0: dict[str, float] = {}
         self._r: dict[str, float] = {}
+
+    @contextmanager
+    def _our_options(self):
+        """Our default PETSc options in the database for the duration of the block."""
+        opts = PETSc.Options()
+        for name, value in self._ours.items():
+            opts[name] = value
+        try:
+            yield
+        finally:
+            for name in self._ours:
+                opts.delValue(name)
 
     # --- SNES callbacks ----------------------------------------------------------------------
     def _sync(self, x):
@@ -155,7 +166,8 @@ class NewtonSolver:
         """Newton from the current value of u; u holds the result (also when not converged)."""
         self._r0, self._r = {}, {}
         self._x.copy(self._solution)
-        self.snes.solve(None, self._solution)
+        with self._our_options():
+            self.snes.solve(None, self._solution)
         self._sync(self._solution)
         reason = self.snes.getConvergedReason()
         converged = reason > 0 and all(np.isfinite(list(self._r.values())))

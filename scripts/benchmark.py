@@ -1,12 +1,16 @@
 """Cost of a scene at two resolutions: the rigid-wall droplet (fluid blocks only) or Fig. 3.
 
     .venv/bin/python scripts/benchmark.py [--scene rigid_droplet|fig3] [--time 10]
-        [--resolutions coarse medium] [--set key=value ...]
+        [--resolutions coarse medium] [--ordering N] [--set key=value ...]
 
-Prints dofs, steps, Newton iterations per step, seconds per step split into residual +
-Jacobian assembly, LU factorisation (MUMPS numeric + symbolic) and the rest (triangular solves,
-line search, diagnostics, Python), the peak resident memory of the process and the droplet
-velocity over the last half of the run. Defaults: fig3 with eps = 40 um and a fixed 5 ms step
+Prints the BLAS the process loaded, the MUMPS ordering asked for (ICNTL(7)) and the MPI ranks,
+then per resolution: dofs, steps, Newton iterations and LU factorisations per step, the
+ordering MUMPS used (INFOG(7): it falls back when a library is missing), seconds per step
+split into residual + Jacobian assembly, LU factorisation (MUMPS numeric + symbolic) and the
+rest (triangular solves, line search, diagnostics, Python), the peak resident memory of the
+process and the droplet velocity over the last half of the run. Another BLAS for one run:
+LD_PRELOAD=/usr/lib/x86_64-linux-gnu/blas/libblas.so.3 (Debian's reference BLAS) or
+.../openblas-serial/libblas.so.3. Defaults: fig3 with eps = 40 um and a fixed 5 ms step
 (the CI runs' settings), the rigid droplet with a fast mobility (Pe ~ 9) started 15 deg off
 equilibrium.
 """
@@ -16,11 +20,12 @@ import resource
 import time
 
 import numpy as np
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
 from fibrotaxis import observables as O, problem as P, scene as sc
-from fibrotaxis.output import say
+from fibrotaxis.output import blas_library, say
 from fibrotaxis.stepping import march
 
 EVENTS = {"assembly": ("SNESFunctionEval", "SNESJacobianEval"),
@@ -34,25 +39,48 @@ def seconds(names):
     return sum(PETSc.Log.Event(n).getPerfInfo()["time"] for n in names)
 
 
+def factorisations() -> int:
+    return PETSc.Log.Event("MatLUFactorNum").getPerfInfo()["count"]
+
+
+#: MUMPS' orderings (ICNTL(7), INFOG(7))
+ORDERINGS = {0: "AMD", 2: "AMF", 3: "SCOTCH", 4: "PORD", 5: "METIS", 6: "QAMD", 7: "auto"}
+
+
+def used_ordering(solver) -> int:
+    """The ordering MUMPS' analysis used (INFOG(7)) in the solver's last factorisation."""
+    return solver.snes.getKSP().getPC().getFactorMatrix().getMumpsInfog(7)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--scene", default="fig3", choices=sorted(DEFAULTS))
     parser.add_argument("--time", type=float, default=10.0, help="simulated time [eta1 R / gamma]")
     parser.add_argument("--resolutions", nargs="*", default=["coarse", "medium"])
+    parser.add_argument("--ordering", type=int, default=7, choices=sorted(ORDERINGS),
+                        help="MUMPS ICNTL(7): " + ", ".join(f"{k} {v}" for k, v in ORDERINGS.items())
+                        + " (default 7: MUMPS chooses)")
     parser.add_argument("--set", dest="overrides", action="append", default=[])
     args = parser.parse_args()
     PETSc.Log.begin()
     say(f"{args.scene}: {' '.join(DEFAULTS[args.scene] + args.overrides)}, {args.time:g} time units")
-    say(f"{'resolution':<10} {'dofs':>8} {'steps':>5} {'Newton/step':>11} {'s/step':>7} "
-        f"{'assembly':>9} {'LU':>7} {'other':>7} {'peak RSS/GiB':>12} {'v/(um/s)':>9}")
+    say(f"BLAS {blas_library()}; MUMPS ordering asked ICNTL(7) = {args.ordering} "
+        f"({ORDERINGS[args.ordering]}); {MPI.COMM_WORLD.size} MPI rank(s)")
+    say(f"{'resolution':<10} {'dofs':>8} {'steps':>5} {'Newton/step':>11} {'LU/step':>7} "
+        f"{'ordering':>8} "
+        f"{'s/step':>7} {'assembly':>9} {'LU':>7} {'other':>7} {'peak RSS/GiB':>12} "
+        f"{'v/(um/s)':>9}")
     for res in args.resolutions:
         s = sc.load(args.scene, DEFAULTS[args.scene] + args.overrides + [f"numerics.resolution={res}"])
         problem = P.build(s)
         d = problem.dimless
         P.set_initial_state(problem)
-        solver = P.newton_solver(problem)
+        options = P.newton_options(s["numerics"])
+        options.petsc["mat_mumps_icntl_7"] = args.ordering
+        solver = P.newton_solver(problem, options)
         track = []
         before = {k: seconds(v) for k, v in EVENTS.items()}
+        lu_before = factorisations()
         t0 = time.perf_counter()
         report = march(problem.ga, solver, args.time, P.time_policy(problem),
                        on_step=lambda r, _: track.append((problem.ga.t, O.centroid(problem)[0])))
@@ -64,7 +92,9 @@ def main():
         late = t >= t[-1] / 2
         velocity = np.polyfit(t[late], x[late], 1)[0] * d.velocity * 1e6
         say(f"{res:<10} {problem.fields.W.dofmap.index_map.size_global:8d} {n:5d} "
-            f"{report.newton_iterations / n:11.2f} {wall:7.3f} {parts['assembly']:9.3f} "
+            f"{report.newton_iterations / n:11.2f} {(factorisations() - lu_before) / n:7.2f} "
+            f"{ORDERINGS.get(used_ordering(solver), '?'):>8} "
+            f"{wall:7.3f} {parts['assembly']:9.3f} "
             f"{parts['factorisation']:7.3f} {wall - sum(parts.values()):7.3f} {rss:12.2f} "
             f"{velocity:9.3g}   (rejected {report.rejected}; the first step includes the JIT)")
 
