@@ -41,10 +41,21 @@ class NewtonOptions:
     atol: float = T.NEWTON_ATOL     # per-field residual, absolute
     stol: float = T.NEWTON_STOL     # Newton step norm
     max_it: int = T.NEWTON_MAX_IT
+    #: 0: an LU factorisation at every Newton iteration. N > 0: GMRES on the current Jacobian,
+    #: preconditioned by the last factorisation, which is rebuilt when the last linear solve
+    #: took more than N GMRES iterations or failed (and at a solver's first iteration)
+    reuse_lu: int = 0
     prefix: str = "fibrotaxis_"
     #: defaults for the PETSc options database (under `prefix`); user settings win
     petsc: dict = field(default_factory=lambda: {
         "snes_type": "newtonls", "snes_linesearch_type": "bt", **LU_OPTIONS})
+
+    def __post_init__(self):
+        if self.reuse_lu:
+            # a linear solve that stops at ksp_max_it is not a Newton failure: the step it gave
+            # is used and the next iteration refactorises
+            self.petsc.update(ksp_type="gmres", ksp_rtol=1e-8, ksp_max_it=4 * self.reuse_lu,
+                              snes_max_linear_solve_fail=10**6)
 
 
 @dataclass
@@ -102,12 +113,18 @@ class NewtonSolver:
         snes = PETSc.SNES().create(self.comm)
         snes.setOptionsPrefix(self.options.prefix)
         snes.setFunction(self._residual, self._b)
-        snes.setJacobian(self._jacobian, self._A)
+        # with reuse_lu a second matrix holds the one last factorised
+        snes.setJacobian(self._jacobian, self._A,
+                         dolfinx.fem.petsc.create_matrix(self.problem.a) if self.options.reuse_lu
+                         else self._A)
         snes.setConvergenceTest(self._converged)
         snes.setTolerances(max_it=self.options.max_it)
         with self._our_options():
             snes.setFromOptions()
         self.snes = snes
+        self._factorised = False
+        #: LU factorisations so far (one per Newton iteration unless `reuse_lu`)
+        self.factorisations = 0
         self._r0: dict[str, float] = {}
         self._r: dict[str, float] = {}
 
@@ -138,6 +155,17 @@ class NewtonSolver:
     def _jacobian(self, snes, x, A, P):
         self._sync(x)
         self.problem.J(x, A)
+        if P is A:
+            self.factorisations += 1
+            return
+        # the preconditioner's matrix is reassembled, hence refactorised, only when the last
+        # factorisation no longer serves (PETSc keeps a factorisation of an unchanged matrix)
+        ksp = snes.getKSP()
+        if (not self._factorised or ksp.getConvergedReason() < 0
+                or ksp.getIterationNumber() > self.options.reuse_lu):
+            self.problem.J(x, P)
+            self._factorised = True
+            self.factorisations += 1
 
     def field_norms(self, vec) -> dict[str, float]:
         local = vec.array_r

@@ -38,7 +38,8 @@ def build(scene, comm=MPI.COMM_WORLD, dimless=None) -> Problem:
 def newton_options(numerics: dict) -> NewtonOptions:
     """The scene's numerics.newton_* keys (the paper's tolerances by default)."""
     options = NewtonOptions(rtol=numerics["newton_rtol"], atol=numerics["newton_atol"],
-                            stol=numerics["newton_stol"], max_it=numerics["newton_max_it"])
+                            stol=numerics["newton_stol"], max_it=numerics["newton_max_it"],
+                            reuse_lu=numerics["newton_reuse_lu"])
     options.petsc["snes_linesearch_type"] = numerics["newton_linesearch"]
     return options
 

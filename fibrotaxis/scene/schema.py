@@ -126,6 +126,10 @@ _CORE: dict[str, dict[str, Key]] = {
         "newton_atol": Key(FLOAT, T.NEWTON_ATOL, positive, "Newton: per-field residual, absolute"),
         "newton_stol": Key(FLOAT, T.NEWTON_STOL, non_negative, "Newton: step norm (0: off)"),
         "newton_max_it": Key(int, T.NEWTON_MAX_IT, positive, "Newton: iterations per attempt"),
+        "newton_reuse_lu": Key(int, 0, non_negative,
+                               "Newton: 0 factorises the Jacobian at every iteration; N > 0 "
+                               "reuses the last LU as GMRES preconditioner until a solve takes "
+                               "more than N GMRES iterations"),
         "newton_linesearch": Key(str, "bt", choice("bt", "basic"),
                                  "Newton: backtracking line search, or full steps"),
         "mesh_extension": Key(FLOAT, 1e-9, positive,

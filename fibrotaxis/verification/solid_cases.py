@@ -19,7 +19,7 @@ from fibrotaxis.forms.kinematics import deformation_gradient
 from fibrotaxis.forms.solid import (FiberFamily, FiberReinforced, NeoHookean, first_piola,
                                     solid_momentum)
 from fibrotaxis.genalpha import GeneralizedAlpha
-from fibrotaxis.solver import NewtonOptions, NewtonSolver
+from fibrotaxis.solver import NewtonOptions, NewtonResult, NewtonSolver
 from fibrotaxis.stepping import step
 
 from .ode import TIGHT
@@ -116,21 +116,40 @@ class StaticSolid:
     def solve(self, residual, bcs, options: NewtonOptions):
         """Newton from the current u; a failed solve leaves u as it was (never NaN).
 
-        Returns (Newton result, solid health, the health check's message or None)."""
+        Returns (Newton result, the kept state's solid health, the health check's message or
+        None). The check is of the state Newton reached, converged or not, and first of the
+        Dirichlet data itself: a deformation imposed beyond the model's range (an overflowing
+        fiber law, a collapsed element) is reported as such, whichever way the round-off of
+        Newton iterations on it would go."""
         start = self.u.x.array.copy()
         solver = NewtonSolver(residual, self.u, bcs, options=options)
-        result = solver.solve()
+        error = self._breakdown(self._with_boundary_data(bcs), "the start: u with its Dirichlet data")
+        result = solver.solve() if error is None else NewtonResult(
+            converged=False, iterations=0, reason="imposed state out of range", residuals={},
+            initial_residuals={})
+        if error is None and np.all(np.isfinite(self.u.x.array)):
+            error = self._breakdown(self.u, "the state Newton reached")
         if not result.converged or not np.all(np.isfinite(self.u.x.array)):
             result.converged = False
             self.u.x.array[:] = start
-        health = solid_health(self.u, self.material)
-        error = None
-        if result.converged:
-            try:
-                health.check()
-            except SolidBreakdown as err:
-                error = str(err)
-        return result, health, error
+        return result, solid_health(self.u, self.material), error
+
+
+    def _with_boundary_data(self, bcs) -> fem.Function:
+        """u with the Dirichlet values set at their dofs."""
+        lifted = fem.Function(self.V)
+        lifted.x.array[:] = self.u.x.array
+        fem.petsc.set_bc(compat.petsc_vec(lifted), bcs)
+        return lifted
+
+    def _breakdown(self, u, which: str) -> str | None:
+        """The solid-health check's message for the state u (named `which`), None when it is in
+        range."""
+        try:
+            solid_health(u, self.material).check()
+        except SolidBreakdown as err:
+            return f"{err} (at {which})"
+        return None
 
 
 def _everywhere(x):
