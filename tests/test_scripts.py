@@ -9,12 +9,15 @@ from pathlib import Path
 import pytest
 
 SCRIPTS = Path(__file__).parents[1] / "scripts"
+#: a stored run folder (the side-wall droplet of tests/test_fluid.py, 0.1 s)
+RUNS = Path(__file__).parent / "data" / "runs"
 
 #: script → (arguments of a tiny run, what its output must show; {out} is a temporary folder)
 TINY = {
     "benchmark.py": (["--scene", "rigid_droplet", "--time", "0.02", "--resolutions", "coarse"],
                      "peak RSS"),
     "capillary_tube.py": (["--Ca", "6e-3", "--t-end", "0.02", "--out", "{out}"], "positions.csv"),
+    "compare_runs.py": (["{runs}", "{runs}"], "largest relative difference 0;"),
     "convergence.py": (["time", "--scene", "rigid_droplet", "--t-end", "2e-4", "--fixed", "1e-4",
                         "--tolerances", "1e-1", "--out", "{out}"], "work_precision.png"),
     "mesh_table.py": (["--scenes", "rigid_droplet", "--resolutions", "coarse"], "rigid_droplet"),
@@ -35,9 +38,25 @@ def test_every_script_has_a_smoke_run():
 @pytest.mark.parametrize("script", sorted(TINY))
 def test_script_runs_at_a_tiny_setting(script, tmp_path):
     args, expected = TINY[script]
-    args = [a.replace("{out}", str(tmp_path / "out")) for a in args]
+    args = [a.replace("{out}", str(tmp_path / "out")).replace("{runs}", str(RUNS)) for a in args]
     env = dict(os.environ, MPLBACKEND="Agg", PYVISTA_OFF_SCREEN="true")
     done = subprocess.run([sys.executable, str(SCRIPTS / script), *args], capture_output=True,
                           text=True, env=env, cwd=tmp_path, timeout=900)
     assert done.returncode == 0, done.stderr[-3000:]
     assert expected in done.stdout, done.stdout[-3000:]
+
+
+def test_compare_runs_finds_a_changed_number(tmp_path):
+    """One value of the stored time series changed by 1e-9 relative: reported, exit status 1."""
+    import shutil
+    changed = tmp_path / "after"
+    shutil.copytree(RUNS, changed)
+    series = changed / "side_wall" / "timeseries.csv"
+    lines = series.read_text().splitlines()
+    header, row = lines[0].split(","), lines[3].split(",")
+    i = header.index("x_c_um")
+    row[i] = repr(float(row[i]) * (1 + 1e-9))
+    series.write_text("\n".join(lines[:3] + [",".join(row)] + lines[4:]) + "\n")
+    done = subprocess.run([sys.executable, str(SCRIPTS / "compare_runs.py"), str(RUNS),
+                           str(changed)], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 1 and "row 2.x_c_um" in done.stdout, done.stdout
