@@ -5,8 +5,9 @@
 BEFORE and AFTER are folders holding run folders at any depth (e.g. two pytest --basetemp
 trees of the CI suite, or two results/ folders). Every summary.json and timeseries.csv found
 is paired with its counterpart by the run folder's name and its scene (scene.toml, compared as
-data), and every number is compared; wall-clock times, versions and the git revision are left
-out. Prints the largest relative difference and each number above --rel; exit status 1 if any.
+data; a run whose scene gained a key since is paired by its name alone, and the key is
+reported), and every value is compared; wall-clock times and versions are left out. Prints the
+largest relative difference and each value above --rel or different; exit status 1 if any.
 """
 
 import argparse
@@ -22,17 +23,33 @@ from pathlib import Path
 UNCOMPARED = {"wall_s", "versions"}
 
 
-def runs(root: Path) -> dict[str, Path]:
-    """Pairing key → file, for every summary.json and timeseries.csv under root."""
-    out = {}
+def runs(root: Path) -> dict[str, dict[str, Path]]:
+    """Every summary.json and timeseries.csv under root: by run (its folder's name without the
+    trailing counter, and the file's name), then by the hash of its scene (scene.toml as data)."""
+    out: dict[str, dict[str, Path]] = {}
     for path in sorted(root.rglob("*")):
         if path.name not in ("summary.json", "timeseries.csv"):
             continue
         toml = path.parent / "scene.toml"
         scene = json.dumps(tomllib.loads(toml.read_text()), sort_keys=True) if toml.exists() else ""
-        tag = hashlib.md5(scene.encode()).hexdigest()[:8]
-        out.setdefault(f"{path.parent.name.rstrip('0123456789')}[{tag}]/{path.name}", path)
+        run = f"{path.parent.name.rstrip('0123456789')}/{path.name}"
+        out.setdefault(run, {}).setdefault(hashlib.md5(scene.encode()).hexdigest()[:8], path)
     return out
+
+
+def pairs(a: dict, b: dict) -> tuple[list, list]:
+    """(paired (run, before, after), unpaired names): the same run with the same scene, or, when
+    a run has one scene on each side that differ (a key added since), those two."""
+    paired, unpaired = [], []
+    for run in sorted(set(a) | set(b)):
+        x, y = a.get(run, {}), b.get(run, {})
+        paired += [(run, x[tag], y[tag]) for tag in sorted(set(x) & set(y))]
+        rest_x, rest_y = sorted(set(x) - set(y)), sorted(set(y) - set(x))
+        if len(rest_x) == len(rest_y) == 1:
+            paired.append((run, x[rest_x[0]], y[rest_y[0]]))
+        else:
+            unpaired += [f"{run}[{tag}]" for tag in rest_x + rest_y]
+    return paired, unpaired
 
 
 def numbers(x, prefix=""):
@@ -82,14 +99,13 @@ def main(argv=None) -> int:
     parser.add_argument("after", type=Path)
     parser.add_argument("--rel", type=float, default=1e-10, help="relative tolerance")
     args = parser.parse_args(argv)
-    a, b = runs(args.before), runs(args.after)
-    common = sorted(set(a) & set(b))
-    print(f"{len(a)} files before, {len(b)} after, {len(common)} paired")
-    for key in sorted(set(a) ^ set(b)):
-        print(f"  unpaired: {key}")
+    paired, unpaired = pairs(runs(args.before), runs(args.after))
+    print(f"{len(paired)} pairs of files")
+    for name in unpaired:
+        print(f"  unpaired: {name}")
     worst, count, failures = 0.0, 0, []
-    for key in common:
-        x, y = values(a[key]), values(b[key])
+    for key, before, after in paired:
+        x, y = values(before), values(after)
         count += len(x)
         w, bad = differences(x, y, args.rel)
         worst = max(worst, w)

@@ -1,4 +1,4 @@
-"""Typed parameter blocks (`fibrotaxis.parameters`) → the same blocks of `fem.Constant`s, so that
+"""The scaled inputs the blocks' terms use (`fibrotaxis.parameters`) as `fem.Constant`s, so that
 a form built from them is compiled once and a sweep only assigns `.value`."""
 
 from __future__ import annotations
@@ -11,43 +11,20 @@ import numpy as np
 from dolfinx import fem
 from petsc4py import PETSc
 
-from fibrotaxis.parameters import Profile
+__all__ = ["constant", "as_constants", "problem_constants", "ProblemConstants"]
 
-__all__ = ["as_constants", "problem_constants", "ProblemConstants"]
+
+def constant(mesh, value):
+    """A fem.Constant of a number, or of a vector given as a sequence of numbers."""
+    if isinstance(value, Real):
+        return fem.Constant(mesh, PETSc.ScalarType(value))
+    return fem.Constant(mesh, np.array(value, dtype=PETSc.ScalarType))
 
 
 def as_constants(params, mesh):
-    """The same dataclass with every float (and tuple of floats) field turned into a fem.Constant
-    (arrays for tuples), in field order; None and str fields unchanged; a (left, right) pair
-    stays a tuple of two Constants.
-
-    A (left, right) pair is a `parameters.Profile` (a modulus linear in x): two scalar Constants,
-    the same `Profile` type. Any other tuple of numbers (a vector: gravity, a fiber direction,
-    the box) is one array Constant. A nested dataclass, or a tuple of them (the fiber families),
-    is converted field by field; anything else (bool, dict, ...) is kept as it is."""
-    if not dataclasses.is_dataclass(params) or isinstance(params, type):
-        raise TypeError(f"as_constants needs a dataclass instance, not {type(params).__name__}")
-    values = {f.name: _as_constant(getattr(params, f.name), mesh)
-              for f in dataclasses.fields(params)}
-    return dataclasses.replace(params, **values)
-
-
-def _is_number(v) -> bool:
-    return isinstance(v, Real) and not isinstance(v, bool)
-
-
-def _as_constant(v, mesh):
-    if _is_number(v):
-        return fem.Constant(mesh, PETSc.ScalarType(v))
-    if isinstance(v, Profile):
-        return Profile(*(fem.Constant(mesh, PETSc.ScalarType(x)) for x in v))
-    if isinstance(v, tuple) and v and all(_is_number(x) for x in v):
-        return fem.Constant(mesh, np.array(v, dtype=PETSc.ScalarType))
-    if dataclasses.is_dataclass(v) and not isinstance(v, type):
-        return as_constants(v, mesh)
-    if isinstance(v, tuple) and any(dataclasses.is_dataclass(x) for x in v):
-        return tuple(_as_constant(x, mesh) for x in v)
-    return v
+    """The same dataclass with every field a fem.Constant (created in field order)."""
+    return dataclasses.replace(params, **{f.name: constant(mesh, getattr(params, f.name))
+                                          for f in dataclasses.fields(params)})
 
 
 @dataclass(frozen=True)
@@ -82,9 +59,9 @@ def problem_constants(dimless, scene, mesh) -> ProblemConstants:
     wetting = as_constants(dimless.wetting, mesh) if scene.uses("wetting") else None
     if not scene.uses("solid"):
         return ProblemConstants(fluid, phase, wetting)
-    rho_s = _as_constant(dimless.solid.rho_s, mesh)
-    motion = MeshMotionConstants(_as_constant(scene["numerics"]["mesh_extension"], mesh))
+    rho_s = constant(mesh, dimless.solid.rho_s)
+    motion = MeshMotionConstants(constant(mesh, scene["numerics"]["mesh_extension"]))
     g = dimless.solid.gravity
     solid = SolidConstants(rho_s) if not (g and any(g)) else \
-        SolidConstants(rho_s, _as_constant(tuple(g), mesh), _as_constant(1.0, mesh))
+        SolidConstants(rho_s, constant(mesh, g), constant(mesh, 1.0))
     return ProblemConstants(fluid, phase, wetting, solid, motion)

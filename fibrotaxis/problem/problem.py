@@ -74,15 +74,15 @@ class Problem:
             return ALEMap.fixed(self.mesh, self.scene["geometry"]["kind"] == "tube")
         return ALEMap.moving(Y.u, Yd.u)
 
-    def context(self, Y, Yd, ale=None) -> Context:
+    def context(self, Y, Yd) -> Context:
         """What the blocks' terms see at the values (Y, Yd) (tuples in the space's order, or
-        Named); `ale` overrides the ALE map (e.g. the mesh at rest)."""
+        Named)."""
         Y = Y if isinstance(Y, Named) else self.fields.named(Y)
         Yd = Yd if isinstance(Yd, Named) else self.fields.named(Yd)
         tube = self.scene["geometry"]["kind"] == "tube"
         return Context(
             scene=self.scene, dimless=self.dimless, mesh=self.mesh, Y=Y, Yd=Yd,
-            end=self.fields.split(self.y), test=self.test, ale=ale or self.ale_map(Y, Yd),
+            end=self.fields.split(self.y), test=self.test, ale=self.ale_map(Y, Yd),
             k=self.k, dx_fluid=self.dx(T.FLUID), dx_solid=self.dx(T.SOLID),
             wall=self.dS(T.SURFACE) if self.scene.uses("solid") else self.ds(T.SURFACE),
             open_boundary=self.ds((T.INLET, T.OUTLET)) if tube else None,

@@ -6,12 +6,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable
 
-import numpy as np
-from dolfinx import fem
-from petsc4py import PETSc
-
 from fibrotaxis.blocks import BLOCKS
 from fibrotaxis.forms import interface
+
+from .constants import constant
 
 __all__ = ["Context", "compose"]
 
@@ -41,7 +39,7 @@ class Context:
     def constant(self, value):
         """A dolfinx Constant of `value` (a number or a vector) on the mesh: changing its
         `.value` later needs no recompilation."""
-        return fem.Constant(self.mesh, np.asarray(value, dtype=PETSc.ScalarType))
+        return constant(self.mesh, value)
 
     def uses(self, block: str) -> bool:
         return self.scene.uses(block)
