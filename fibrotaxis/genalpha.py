@@ -36,6 +36,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 import ufl
+from ufl.algorithms.apply_algebra_lowering import apply_algebra_lowering
 from ufl.algorithms.apply_derivatives import apply_derivatives
 from dolfinx import fem
 from mpi4py import MPI
@@ -143,7 +144,9 @@ class GeneralizedAlpha:
         for q, q_n, qdot_n, _ in self.tracked:
             compat.interpolate_quadrature(q_n, q)
             if rates:
-                rate = apply_derivatives(ufl.derivative(q, self.y, self.ydot_n))
+                # lowered first: UFL differentiates det, inv, ... only as their components
+                rate = apply_derivatives(ufl.derivative(apply_algebra_lowering(q), self.y,
+                                                        self.ydot_n))
                 compat.interpolate_quadrature(qdot_n, rate)
             else:
                 qdot_n.x.array[:] = 0.0

@@ -6,13 +6,15 @@ The driver side of `fibrotaxis.meshes`, whose builders know specs only.
 
 from __future__ import annotations
 
+import dataclasses
+
 from mpi4py import MPI
 
 from .geometry import (BAND_IN_EPS, BAND_IN_FLAG_THICKNESS, TRANSITION_IN_H_FAR, Cap,
                        cap_on_plane, relaxation_caps)
 from .meshes import ChannelSpec, LayerSpec, MeshData, TubeSpec, build
 
-__all__ = ["mesh_spec", "build_mesh"]
+__all__ = ["mesh_spec", "build_mesh", "follow_spec", "droplet_band"]
 
 
 def build_mesh(scene, length_unit: float, comm=MPI.COMM_WORLD) -> MeshData:
@@ -23,6 +25,21 @@ def build_mesh(scene, length_unit: float, comm=MPI.COMM_WORLD) -> MeshData:
 def mesh_spec(scene, length_unit: float):
     """The builder spec of a scene, lengths divided by `length_unit` (R)."""
     return _SPECS[scene["geometry"]["kind"]](scene, 1.0 / length_unit)
+
+
+def follow_spec(scene, length_unit: float, points):
+    """The scene's layer spec refined around `points` (in R, reference coordinates: the
+    droplet's present interface and inside) instead of its initial cap: the mesh of a remesh."""
+    return dataclasses.replace(mesh_spec(scene, length_unit), caps=(), swept=(),
+                               interface=tuple(map(tuple, points)))
+
+
+def droplet_band(scene, s: float = 1.0) -> float:
+    """The h_interface band around the droplet, scaled by s: the profile's (BAND_IN_EPS eps),
+    widened by the remesh margin when the refinement follows the interface."""
+    num = scene["numerics"]
+    margin = num["remesh_margin"] * num["eps"] * s if num["follow_interface"] else 0.0
+    return _eps_band(scene, s) + margin
 
 
 def _sizes(scene, s: float) -> tuple[float, float]:
@@ -62,7 +79,9 @@ def _layer_spec(scene, s: float) -> LayerSpec:
     band = _eps_band(scene, s)
     caps, swept, regions = _droplet_refinement(scene, s, box, t, band)
     return LayerSpec(box=box, solid_thickness=t, h_interface=h, h_far=H, band=band,
+                     droplet_band=droplet_band(scene, s) if "droplet" in scene else band,
                      transition=TRANSITION_IN_H_FAR * H, caps=caps, swept=swept,
+                     filled=scene["numerics"]["follow_interface"],
                      regions=regions, symmetric=geo["symmetric_mesh"])
 
 
@@ -80,7 +99,7 @@ def _droplet_refinement(scene, s: float, box, t: float, band: float):
     swept = ()
     if "wetting" in scene and scene["wetting"]["theta_deg"] != d["theta0_deg"]:
         swept = relaxation_caps(cap, t, d["theta0_deg"], scene["wetting"]["theta_deg"], band)
-    if d["path"] is None:
+    if d["path"] is None or scene["numerics"]["follow_interface"]:
         return (cap,), swept, ()
     a, b = (x * s for x in d["path"])
     lo, hi = (a, t - band), (b, cap.centre[1] + R + band)

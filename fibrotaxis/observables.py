@@ -25,6 +25,13 @@ def mass(problem) -> float:
     return problem.integral(ctx.Y.c * ctx.ale.weight, ctx.dx_fluid)
 
 
+def mass_rate(problem) -> float:
+    """d/dt ∫ c dx of the accepted state: the mass integrand's derivative along ẏ_n."""
+    ctx, ga = problem.state_context(), problem.ga
+    return problem.integral(ufl.derivative(ctx.Y.c * ctx.ale.weight, ga.y_n, ga.ydot_n),
+                            ctx.dx_fluid)
+
+
 def centroid(problem) -> np.ndarray:
     """Centroid of the liquid, ∫ x χ(c) dx / ∫ χ(c) dx with χ the liquid indicator
     (forms.phasefield.liquid_indicator: not c itself, whose part dissolved in the gas would

@@ -75,14 +75,29 @@ class DropletRecorder(_Recorder):
         self.x0_um = O.centroid(problem)[0] * self.L_um
         self.energy0 = O.energy(problem)["total"]
         self.energy_prev, self.energy_rise = self.energy0, 0.0
+        #: the energy the remeshes' interpolations changed, kept out of the energy law
+        self.energy_remeshed = 0.0
         self.deformable = problem.scene.uses("solid")
         self.y_surface = problem.meshdata.spec.solid_thickness
-        self.surface_c = problem.boundary_dofs("c", T.SURFACE)
-        self.surface_u = problem.boundary_dofs("u", T.SURFACE) if self.deformable else None
-        self.P1v = compat.function_space(problem.mesh, "Lagrange", 1, (problem.mesh.geometry.dim,))
+        self._bind(problem)
         self.contact_x = []          # reference x of the last contact lines found
         #: (t [s], E, D, S [per s]) at the initial state and after every step (energy budget)
         self.energy_law = [self._energy_law(problem.ga.t, self.energy0)]
+
+    def _bind(self, problem) -> None:
+        """What the recorder keeps of the problem's mesh."""
+        self.problem = problem
+        self.surface_c = problem.boundary_dofs("c", T.SURFACE)
+        self.surface_u = problem.boundary_dofs("u", T.SURFACE) if self.deformable else None
+        self.P1v = compat.function_space(problem.mesh, "Lagrange", 1, (problem.mesh.geometry.dim,))
+
+    def rebind(self, problem, energy_before: float) -> None:
+        """Go on measuring a rebuilt problem (a remesh) whose state was carried over from one
+        of energy `energy_before`: the change is booked as remeshing, not as dynamics."""
+        self._bind(problem)
+        energy = O.energy(problem)["total"]
+        self.energy_remeshed += energy - energy_before
+        self.energy_prev = energy
 
     def surface(self) -> np.ndarray:
         """The solid surface: rows (X, x, y, u_y), lengths in R."""
@@ -135,7 +150,7 @@ class DropletRecorder(_Recorder):
 
     def _energy_law(self, t, energy):
         rates = O.energy_rates(self.problem)
-        return (t * self.d.time, energy, rates["dissipation"] / self.d.time,
+        return (t * self.d.time, energy - self.energy_remeshed, rates["dissipation"] / self.d.time,
                 rates["wall_source"] / self.d.time)
 
     def summary(self) -> dict:
@@ -143,6 +158,7 @@ class DropletRecorder(_Recorder):
                 "travel_um": self.rows[-1]["x_c_um"] - self.x0_um if self.rows else 0.0,
                 "mass_drift_rel": abs(O.mass(self.problem) - self.mass0) / abs(self.mass0),
                 "energy_increase_max": self.energy_rise,
+                "energy_remeshed_rel": self.energy_remeshed / abs(self.energy0),
                 "energy_budget": {k: v / abs(self.energy0) for k, v in
                                   D.energy_budget(*np.array(self.energy_law).T).items()}}
 

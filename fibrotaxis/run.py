@@ -11,6 +11,7 @@ from mpi4py import MPI
 from . import output, problem as P
 from .parameters import dimensionless
 from .record import recorder_for
+from .remesh import InterfaceFollower
 from .steady import continuation
 from .stepping import Step, StepFailure, march
 
@@ -23,11 +24,21 @@ class _Outputs:
     def __init__(self, problem, recorder, out: Path, every: int):
         comm = problem.mesh.comm
         self.problem, self.recorder, self.every, self.steps = problem, recorder, every, 0
+        self.out, self.meshes = out, 0
         self.series = output.TimeSeriesWriter(out / "timeseries.csv", recorder.columns, comm)
         self.fields = output.FieldWriter(problem, out / "fields.xdmf") if every else None
         self.droplet = hasattr(recorder, "surface")
         self.interface = output.InterfaceWriter(out / "interface.csv", recorder.d.length * 1e6,
                                                 comm) if self.droplet else None
+
+    def rebind(self, problem) -> None:
+        """Go on with a rebuilt problem: its fields go to a new file, fields-<k>.xdmf (the
+        k-th remesh), since an XDMF series holds one mesh."""
+        if self.fields is not None:
+            self.fields.close()
+            self.meshes += 1
+            self.fields = output.FieldWriter(problem, self.out / f"fields-{self.meshes}.xdmf")
+        self.problem = problem
 
     def __call__(self, row: dict) -> None:
         self.series.write(row)
@@ -52,45 +63,84 @@ class _Outputs:
             self.interface.close()
 
 
-def _solve(problem, solver, recorder, outputs, t_end, policy, progress):
-    """Time-step (or continue to the steady state), recording and writing after every step."""
-    if problem.steady:
-        continuation(problem.ga, solver, problem.set_load, lambda result, load: outputs(
-            recorder(result, Step(0.0, float("nan"), 0), load=load)))
-        return
-    bar = _Progress(t_end, problem.dimless.time) if progress else None
+def _dofs(problem) -> int:
+    return problem.fields.W.dofmap.index_map.size_global
 
-    def on_step(result, step):
-        outputs(recorder(result, step))
-        if bar is not None:
-            bar.update(problem.ga.t, recorder.steps, step.dt * problem.dimless.time, result.iterations)
-    try:
-        march(problem.ga, solver, t_end, policy, on_step, problem.set_time)
-    finally:
-        if bar is not None:
-            bar.close()
+
+class _Run:
+    """One run's problem, solver, recorder and writers; after a remesh (`follow_interface`)
+    all of them move to the rebuilt problem."""
+
+    def __init__(self, scene, comm, dimless, out: Path):
+        self.problem = P.build(scene, comm, dimless)
+        P.set_initial_state(self.problem)
+        self.solver = P.newton_solver(self.problem)
+        self.recorder = recorder_for(self.problem)
+        self.outputs = _Outputs(self.problem, self.recorder, out,
+                                scene["outputs"]["every"] if scene["outputs"]["fields"] else 0)
+        self.follower = InterfaceFollower(self.problem) \
+            if scene["numerics"]["follow_interface"] else None
+        mesh = self.problem.mesh
+        output.say(f"mesh: {mesh.topology.index_map(mesh.topology.dim).size_global} cells, "
+                   f"{_dofs(self.problem)} dofs"
+                   + ("; the fine band follows the interface" if self.follower else ""), comm=comm)
+
+    def on_step(self, result, step):
+        """Record and write the accepted step; remesh when the interface has left its band."""
+        self.outputs(self.recorder(result, step))
+        if self.follower is None or not self.follower.due(self.problem):
+            return None
+        energy = self.recorder.energy_prev
+        self.problem = self.follower.remesh(self.problem)
+        self.solver = P.newton_solver(self.problem)
+        self.recorder.rebind(self.problem, energy)
+        self.outputs.rebind(self.problem)
+        event = self.follower.events[-1]
+        output.say(f"remeshed at t = {event['t'] * self.problem.dimless.time:.4g} s (the interface "
+                   f"moved {event['moved_eps']:.2f} eps): {event['dofs_before']} -> "
+                   f"{event['dofs_after']} dofs", comm=self.problem.mesh.comm)
+        return self.problem.ga, self.solver
+
+    def solve(self, t_end, policy, progress):
+        """Time-step (or continue to the steady state), recording and writing after every step."""
+        problem = self.problem
+        if problem.steady:
+            continuation(problem.ga, self.solver, problem.set_load, lambda result, load: self.outputs(
+                self.recorder(result, Step(0.0, float("nan"), 0), load=load)))
+            return
+        bar = _Progress(t_end, problem.dimless.time) if progress else None
+
+        def on_step(result, step):
+            rebuilt = self.on_step(result, step)
+            if bar is not None:
+                bar.update(self.problem.ga.t, self.recorder.steps, step.dt * problem.dimless.time,
+                           result.iterations)
+            return rebuilt
+        try:
+            march(problem.ga, self.solver, t_end, policy, on_step,
+                  lambda t: self.problem.set_time(t))
+        finally:
+            if bar is not None:
+                bar.close()
 
 
 def run_scene(scene, out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True) -> dict:
     """Run a scene; returns the summary (also written to out/summary.json)."""
     dimless = dimensionless(scene)
     out = output.prepare(out, scene, dimless, comm)
-    problem = P.build(scene, comm, dimless)
-    P.set_initial_state(problem)
-    solver = P.newton_solver(problem)
-    recorder = recorder_for(problem)
-    outputs = _Outputs(problem, recorder, out,
-                       scene["outputs"]["every"] if scene["outputs"]["fields"] else 0)
-    policy = None if problem.steady else P.time_policy(problem)
+    run = _Run(scene, comm, dimless, out)
+    steady = run.problem.steady
+    policy = None if steady else P.time_policy(run.problem)
     t_end = (t_end_s if t_end_s is not None else scene["numerics"]["t_end"]) / dimless.time \
-        if not problem.steady else None
+        if not steady else None
     status, wall0 = "completed", time.perf_counter()
     try:
-        _solve(problem, solver, recorder, outputs, t_end, policy, progress and comm.rank == 0)
+        run.solve(t_end, policy, progress and comm.rank == 0)
     except StepFailure as err:
         status = str(err)
     finally:
-        outputs.close()
+        run.outputs.close()
+    problem, recorder = run.problem, run.recorder
     error = recorder.error(policy)
     summary = {
         "steps": recorder.steps,
@@ -106,12 +156,14 @@ def run_scene(scene, out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True) -> d
         "parameters": scene.as_toml_dict(),
         "versions": output.versions(),
         "status": status,
-        "dofs": problem.fields.W.dofmap.index_map.size_global,
+        "dofs": _dofs(problem),
+        "remeshes": [{**e, "t": e["t"] * dimless.time} for e in run.follower.events]
+        if run.follower else [],
     }
     output.write_summary(out, summary, comm)
     if comm.rank == 0 and scene["outputs"]["pictures"] and recorder.rows:
         from .plotting import run_pictures
-        run_pictures(problem, recorder, outputs.interface, out)
+        run_pictures(problem, recorder, run.outputs.interface, out)
     return summary
 
 

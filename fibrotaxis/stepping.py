@@ -172,7 +172,8 @@ def step(ga, solver):
 def march(ga, solver, t_end: float, policy, on_step=None, set_time=None) -> MarchReport:
     """Advance `ga` to t_end (dimensionless) with `policy` (FixedSteps or Adaptive), solving
     each step with `solver`; `set_time(t_{n+1})` before each attempt; `on_step(result, Step)`
-    after every accepted step."""
+    after every accepted step, which may return a new (integrator, solver) pair to go on with:
+    the same model rebuilt at the same time and state, e.g. on another mesh."""
     report = MarchReport()
     h = policy.first()
     while ga.t < t_end * (1 - 1e-12):
@@ -205,7 +206,9 @@ def march(ga, solver, t_end: float, policy, on_step=None, set_time=None) -> Marc
         report.steps += 1
         report.dts.append(h)
         if on_step is not None:
-            on_step(result, Step(h, err, rejections))
+            rebuilt = on_step(result, Step(h, err, rejections))
+            if rebuilt is not None:   # the model was rebuilt (e.g. on a new mesh): go on with it
+                ga, solver = rebuilt
         h = policy.accepted(h, err, result.iterations)
     return report
 

@@ -69,6 +69,17 @@ def expression_threshold(distance_expr: str, h_in: float, h_out: float, band: fl
     return _threshold(dist, h_in, h_out, band, transition)
 
 
+def points_threshold(points, h_in: float, h_out: float, band: float, transition: float) -> int:
+    """Refine near a cloud of points (e.g. a sampled interface). They are added as free model
+    points: meshed as lone nodes that no cell uses, which dolfinx's mesh creation drops."""
+    f = gmsh.model.mesh.field
+    tags = [gmsh.model.occ.addPoint(*(tuple(p) + (0.0,) * (3 - len(p)))) for p in points]
+    gmsh.model.occ.synchronize()
+    dist = f.add("Distance")
+    f.setNumbers(dist, "PointsList", tags)
+    return _threshold(dist, h_in, h_out, band, transition)
+
+
 def _threshold(field: int, h_in, h_out, band, transition) -> int:
     f = gmsh.model.mesh.field
     th = f.add("Threshold")

@@ -2,9 +2,10 @@
 
 Geometry, in any length unit: the box [0, Lx] × [0, Ly] (× [0, Lz]); the solid is the layer
 0 ≤ y ≤ t (t = 0: no solid, the bottom is a rigid wetted wall). Size fields make the mesh
-h_interface fine within `band` of the solid surface, of the droplet's initial circle (and of the
-circles it relaxes through, when it starts away from its contact angle) and over the droplet's
-path, and grow to h_far over `transition`. With `symmetric`, the right half is
+h_interface fine within `band` of the solid surface and within `droplet_band` of the droplet's
+initial circle (and of the circles it relaxes through, when it starts away from its contact
+angle) or of the points of its present interface (a remesh), and over the boxes of `regions`
+(the droplet's path); they grow to h_far over `transition`. With `symmetric`, the right half is
 the mirror image of the left one (gmsh periodic copy), node for node.
 """
 
@@ -28,11 +29,19 @@ class LayerSpec:
     h_far: float
     band: float
     transition: float
+    #: the h_interface band around the droplet's caps and interface points (default: band)
+    droplet_band: float | None = None
     caps: tuple[Cap, ...] = ()
     #: further circles refined like the caps: the shapes a droplet relaxes through
     swept: tuple[Cap, ...] = ()
     #: boxes (lo, hi) refined to h_interface, e.g. the region a droplet travels through
     regions: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = field(default=())
+    #: points of the droplet's interface and inside (a remesh that follows it), refined like
+    #: the caps
+    interface: tuple[tuple[float, ...], ...] = ()
+    #: refine the caps' insides too (discs, not circles): the liquid's flow, when no path box
+    #: covers it
+    filled: bool = False
     symmetric: bool = False
 
     @property
@@ -122,10 +131,14 @@ def _sizes(spec: LayerSpec) -> None:
     h, H = spec.h_interface * scale, spec.h_far * scale
     surface = [int(e) for e in gmsh.model.getEntitiesForPhysicalGroup(spec.dim - 1, T.SURFACE)]
     fields = [_gmsh.distance_threshold(spec.dim - 1, surface, h, H, spec.band, spec.transition)]
+    band = spec.band if spec.droplet_band is None else spec.droplet_band
     for cap in spec.caps + spec.swept:
         r2 = "+".join(f"({v}-({c!r}))^2" for v, c in zip("xyz", cap.centre))
-        fields.append(_gmsh.expression_threshold(f"Fabs(Sqrt({r2})-({cap.radius!r}))",
-                                                 h, H, spec.band, spec.transition))
+        gap = f"Sqrt({r2})-({cap.radius!r})"
+        fields.append(_gmsh.expression_threshold(f"Max({gap},0)" if spec.filled else f"Fabs({gap})",
+                                                 h, H, band, spec.transition))
+    if spec.interface:
+        fields.append(_gmsh.points_threshold(spec.interface, h, H, band, spec.transition))
     for lo, hi in spec.regions:
         fields.append(_gmsh.box_field(lo, hi, h, H, spec.transition))
     _gmsh.background(fields)

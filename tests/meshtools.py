@@ -5,7 +5,7 @@ import ufl
 from dolfinx import fem
 from mpi4py import MPI
 
-from fibrotaxis import meshes, scene
+from fibrotaxis import compat, meshes, scene
 from fibrotaxis.meshes import tags as T
 from fibrotaxis.meshing import build_mesh
 from fibrotaxis.parameters import dimensionless
@@ -38,6 +38,27 @@ def load(kind: str):
 def build(kind: str, comm=MPI.COMM_WORLD):
     s = load(kind)
     return s, build_mesh(s, dimensionless(s).length, comm)
+
+
+def edges(points):
+    """Edge lengths of simplices given by their vertex coordinates (cells × vertices × 3)."""
+    n = points.shape[1]
+    return np.array([np.linalg.norm(points[:, i] - points[:, j], axis=1)
+                     for i in range(n) for j in range(i + 1, n)])
+
+
+def edges_along(md, cap):
+    """Edge lengths / h of the cells within half a band of a circle (a Cap), above the surface
+    band."""
+    m, spec = md.mesh, md.spec
+    tdim = m.topology.dim
+    pts = compat.entity_coordinates(m, tdim, np.arange(m.topology.index_map(tdim).size_local,
+                                                       dtype=np.int32))
+    centroid = pts.mean(axis=1)
+    r = np.linalg.norm(centroid[:, :tdim] - np.array(cap.centre), axis=1)
+    near = (np.abs(r - cap.radius) < spec.band / 2) & (centroid[:, 1] > spec.solid_thickness + spec.band)
+    assert near.sum() > 50
+    return edges(pts[near]) / spec.h_interface
 
 
 def measure(md, what: str, tag: int) -> float:

@@ -11,7 +11,7 @@ from scipy.spatial import cKDTree
 
 from fibrotaxis import compat, output
 from fibrotaxis.meshes import tags as T
-from meshtools import build, expected_measures, measure
+from meshtools import build, edges, edges_along, expected_measures, measure
 
 KINDS = ["fig3", "tube", "rigid", "symmetric", "fig2_3d"]
 
@@ -44,37 +44,17 @@ def test_no_solid_cells_without_a_solid(built):
     assert has_solid == scene.uses("solid")
 
 
-def _edges(points):
-    n = points.shape[1]
-    return np.array([np.linalg.norm(points[:, i] - points[:, j], axis=1)
-                     for i in range(n) for j in range(i + 1, n)])
-
-
 def test_size_field_gives_h_at_the_solid_surface(built):
     kind, scene, md = built
     if kind == "tube":
         pytest.skip("the tube wall is checked in test_tube_is_fine_where_the_interface_travels")
     m, h = md.mesh, md.spec.h_interface
     facets = md.facet_tags.indices[md.facet_tags.values == T.SURFACE]
-    lengths = _edges(compat.entity_coordinates(m, m.topology.dim - 1, facets)).mean(axis=0) / h
+    lengths = edges(compat.entity_coordinates(m, m.topology.dim - 1, facets)).mean(axis=0) / h
     if m.topology.dim == 2:  # gmsh spaces curve nodes at the field's size
         assert np.abs(lengths - 1).max() < 0.02
     else:
         assert 0.7 < lengths.mean() < 1.05 and lengths.max() < 1.3  # finer: see TET_EDGE_FACTOR
-
-
-def _edges_along(md, cap):
-    """Edge lengths / h of the cells within half a band of a cap's circle, above the surface
-    band."""
-    m, spec = md.mesh, md.spec
-    tdim = m.topology.dim
-    pts = compat.entity_coordinates(m, tdim, np.arange(m.topology.index_map(tdim).size_local,
-                                                       dtype=np.int32))
-    centroid = pts.mean(axis=1)
-    r = np.linalg.norm(centroid[:, :tdim] - np.array(cap.centre), axis=1)
-    near = (np.abs(r - cap.radius) < spec.band / 2) & (centroid[:, 1] > spec.solid_thickness + spec.band)
-    assert near.sum() > 50
-    return _edges(pts[near]) / spec.h_interface
 
 
 def test_size_field_gives_h_along_the_droplet(built):
@@ -82,7 +62,7 @@ def test_size_field_gives_h_along_the_droplet(built):
     kind, scene, md = built
     if not md.spec.__class__.__name__ == "LayerSpec" or not md.spec.caps:
         pytest.skip("no droplet")
-    edges = _edges_along(md, md.spec.caps[0])
+    edges = edges_along(md, md.spec.caps[0])
     assert 0.85 < edges.mean() < 1.2, edges.mean()
     assert np.percentile(edges.max(axis=0), 95) < (1.3 if md.dim == 2 else 2.0)
 
@@ -109,10 +89,10 @@ def test_a_relaxing_droplet_is_refined_along_its_way(theta):
     gaps = [np.hypot(*np.subtract(a.centre, b.centre)) + abs(a.radius - b.radius)
             for a, b in zip(chain, chain[1:])]
     assert max(gaps) <= spec.band
-    assert np.percentile(_edges_along(md, final).max(axis=0), 95) < 1.2      # measured 1.07, 1.09
+    assert np.percentile(edges_along(md, final).max(axis=0), 95) < 1.2      # measured 1.07, 1.09
     bare = meshes.MeshData(*meshes.layer.build(dataclasses.replace(spec, swept=()), MPI.COMM_SELF),
                            spec)
-    assert np.percentile(_edges_along(bare, final).max(axis=0), 95) > 1.4    # measured 1.78, 1.62
+    assert np.percentile(edges_along(bare, final).max(axis=0), 95) > 1.4    # measured 1.78, 1.62
 
 
 def test_tube_is_fine_where_the_interface_travels():
@@ -121,7 +101,7 @@ def test_tube_is_fine_where_the_interface_travels():
     facets = md.facet_tags.indices[md.facet_tags.values == T.SURFACE]
     pts = compat.entity_coordinates(m, 1, facets)
     ahead = pts[:, :, 0].min(axis=1) > spec.x_from + spec.transition
-    lengths = _edges(pts[ahead])[0] / spec.h_interface
+    lengths = edges(pts[ahead])[0] / spec.h_interface
     assert np.abs(lengths - 1).max() < 0.02
 
 

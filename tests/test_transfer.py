@@ -1,7 +1,8 @@
 """A problem rebuilt on another mesh with its state carried over (fibrotaxis.problem.transfer):
 on the same mesh the state is copied exactly and the run continues bitwise as without the
 transfer; on another mesh each field is interpolated, with the error of its source mesh's
-interpolant (order 2 in h for the P1 fields, 3 for the P2 velocity, in L2)."""
+interpolant (order 2 in h for the P1 fields, 3 for the P2 velocity, in L2), and the phase
+field keeps its mass exactly, with a zero rate."""
 
 import math
 
@@ -10,7 +11,7 @@ import pytest
 import ufl
 from dolfinx import fem
 
-from fibrotaxis import compat, problem as P, scene
+from fibrotaxis import compat, observables as O, problem as P, scene
 from fibrotaxis.stepping import FixedSteps, march, step
 
 #: uniform meshes of the rigid droplet's box (5 R × 2.5 R), eps wide enough for h = 80 µm
@@ -77,8 +78,12 @@ def test_another_mesh_interpolates_at_the_order_of_the_source_mesh():
         _set_state(source)
         moved = P.transfer(source, target)
         errors.append(_errors(moved))
-        assert np.allclose(moved.ga.ydot_n.x.array, 2 * moved.ga.y_n.x.array)
+        not_c = np.setdiff1d(np.arange(len(moved.ga.y_n.x.array)), moved.fields.collapsed("c")[1])
+        assert np.allclose(moved.ga.ydot_n.x.array[not_c], 2 * moved.ga.y_n.x.array[not_c])
         assert np.array_equal(moved.ga.y.x.array, moved.ga.y_n.x.array)
+        # the phase field keeps its mass, at rest (restore_mass), to round-off
+        assert O.mass(moved) == pytest.approx(O.mass(source), rel=1e-12)
+        assert abs(O.mass_rate(moved)) < 1e-12 * O.mass(source)
     orders = {name: math.log2(errors[0][name] / errors[1][name]) for name in FIELDS}
     for name, expected in (("v", 3.0), ("p", 2.0), ("c", 2.0), ("mu", 2.0)):
         assert orders[name] == pytest.approx(expected, abs=0.3), orders

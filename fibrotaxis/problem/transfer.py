@@ -1,6 +1,6 @@
 """A problem rebuilt on another mesh of the same scene, its state carried over: for a restart
 (the same mesh: the state copied exactly) and for remeshing (another mesh: every field
-interpolated at the new nodes)."""
+interpolated at the new nodes, the droplet's mass restored)."""
 
 from __future__ import annotations
 
@@ -8,11 +8,11 @@ import numpy as np
 from dolfinx import fem
 from mpi4py import MPI
 
-from fibrotaxis import compat
+from fibrotaxis import compat, observables as O
 
 from .problem import Problem
 
-__all__ = ["transfer", "interpolate_across"]
+__all__ = ["transfer", "interpolate_across", "restore_mass"]
 
 
 def interpolate_across(target: fem.Function, source: fem.Function) -> None:
@@ -38,23 +38,45 @@ def interpolate_across(target: fem.Function, source: fem.Function) -> None:
     target.x.scatter_forward()
 
 
-def _carry(new: Problem, old: Problem, source: fem.Function, target: fem.Function) -> None:
-    """A mixed-space function of `old` → `new`, field by field."""
+#: where the phase field is interpolated through its profile (c in this range), and the clip
+#: that keeps atanh finite
+PROFILE_RANGE, PROFILE_CLIP = (0.05, 0.95), 1e-9
+
+
+def _carry(new: Problem, old: Problem, source: fem.Function, target: fem.Function,
+           state: bool = False) -> None:
+    """A mixed-space function of `old` → `new`, field by field. In a state (not a rate) the
+    phase field is carried through its profile inside the interface (`_profile_carry`)."""
     for name in old.fields.names:
         V_old, dofs_old = old.fields.collapsed(name)
         V_new, dofs_new = new.fields.collapsed(name)
         f_old, f_new = fem.Function(V_old), fem.Function(V_new)
         f_old.x.array[:] = source.x.array[dofs_old]
         interpolate_across(f_new, f_old)
+        if state and name == "c":
+            _profile_carry(f_new, f_old)
         target.x.array[dofs_new] = f_new.x.array
+
+
+def _profile_carry(c_new: fem.Function, c_old: fem.Function) -> None:
+    """Inside the interface, c ← (1 + tanh ψ)/2 with ψ = atanh(2c − 1) interpolated instead of
+    c. Across the equilibrium profile c = (1 + tanh(2x/ε))/2, ψ is linear in the distance, so a
+    linear interpolant reproduces the profile at the new nodes; interpolating c itself cuts the
+    corners of the tanh: at h = ε/2 this halves the capillary energy a remesh adds."""
+    psi_old, psi_new = fem.Function(c_old.function_space), fem.Function(c_new.function_space)
+    psi_old.x.array[:] = np.arctanh(2 * np.clip(c_old.x.array, PROFILE_CLIP, 1 - PROFILE_CLIP) - 1)
+    interpolate_across(psi_new, psi_old)
+    inside = (c_new.x.array > PROFILE_RANGE[0]) & (c_new.x.array < PROFILE_RANGE[1])
+    c_new.x.array[inside] = (1 + np.tanh(psi_new.x.array[inside])) / 2
 
 
 def transfer(problem: Problem, meshdata) -> Problem:
     """The problem's scene on `meshdata`, at the problem's time and state (y_n, ẏ_n, the step
     history of the error estimate, the step size). On the same mesh everything is copied,
     the tracked quantities too, and the continuation is bitwise the same as without a transfer.
-    On another mesh the fields are interpolated, and the tracked quantities (J c) are
-    re-evaluated from the interpolated state, their rates by the chain rule."""
+    On another mesh the fields are interpolated, the phase field's mass is restored exactly
+    (`restore_mass`), and the tracked quantities (J c) are re-evaluated from the state, their
+    rates by the chain rule."""
     new = Problem(problem.scene, meshdata, problem.dimless)
     ga, old = new.ga, problem.ga
     ga.t, ga.rho_inf = old.t, old.rho_inf
@@ -67,13 +89,37 @@ def transfer(problem: Problem, meshdata) -> Problem:
             for a, b in zip(mine[1:], theirs[1:]):
                 a.x.array[:] = b.x.array
     else:
-        _carry(new, problem, old.y_n, ga.y_n)
+        _carry(new, problem, old.y_n, ga.y_n, state=True)
         _carry(new, problem, old.ydot_n, ga.ydot_n)
+        if "c" in new.fields:
+            restore_mass(new, O.mass(problem))
         ga.history = [(_interpolated_state(new, problem, y), h) for y, h in old.history]
     ga.restore()
     if meshdata.mesh is not problem.mesh:
         ga.reset_tracked(rates=True)
     return new
+
+
+def restore_mass(problem: Problem, mass: float) -> None:
+    """Give the phase field of the accepted state its mass ∫ J c dX from before an
+    interpolation, and the mass a zero rate d/dt ∫ J c dX (the Cahn–Hilliard flux conserves it:
+    the integrator's tracked rate of J c integrates to zero to the Newton tolerance, while the
+    rate the chain rule gives from the interpolated ẏ does not, and the integrator would drift
+    the mass by it: 4e-6 in 8 remeshes). Both by adding δ w to c and to ċ, w = 4 c (1 − c):
+    the correction lives in the interface, where the interpolation error is, and leaves the
+    pure phases (c = 0, 1) as they are."""
+    ga = problem.ga
+    _, dofs = problem.fields.collapsed("c")
+    c = ga.y_n.x.array[dofs]
+    w = np.clip(4 * c * (1 - c), 0.0, 1.0)
+    for target, value, measure in ((ga.y_n, mass, O.mass), (ga.ydot_n, 0.0, O.mass_rate)):
+        # each is linear in the c part of `target`: two evaluations give δ
+        base = target.x.array[dofs].copy()
+        m0 = measure(problem)
+        target.x.array[dofs] = base + w
+        m1 = measure(problem)
+        target.x.array[dofs] = base + (value - m0) / (m1 - m0) * w
+        target.x.scatter_forward()
 
 
 def _interpolated_state(new: Problem, old: Problem, array) -> np.ndarray:

@@ -306,6 +306,20 @@ def _droplet_path(s: dict) -> None:
         fail(f"'droplet.path' = {s['droplet']['path']} must satisfy 0 <= a < b <= box[0] = {Lx:g}")
 
 
+def _follow_interface(s: dict) -> None:
+    """Remeshing around the interface: a droplet on a layer (time-stepped: a phase field is),
+    unmirrored mesh."""
+    if not s["numerics"]["follow_interface"]:
+        return
+    why = ("the scene has no droplet" if "droplet" not in s else
+           f"geometry.kind is {s['geometry']['kind']!r}, not 'layer'"
+           if s["geometry"]["kind"] != "layer" else
+           "geometry.symmetric_mesh is true (a remesh is not mirrored)"
+           if s["geometry"]["symmetric_mesh"] else None)
+    if why:
+        fail(f"'numerics.follow_interface' = true needs a droplet on a layer: {why}")
+
+
 def _symmetric_mesh(s: dict) -> None:
     """The mirrored mesh: a 2D layer with the droplet and its path centred."""
     geo = s["geometry"]
@@ -342,4 +356,4 @@ def _static_wetting(s: dict) -> None:
 #: the cross-key rules, in the order they are checked (the first failure is reported)
 RULES = (_required_numbers, _time_keys, _channel_keys, _inflow, _tube, _layer_solid, _stiffness,
          _step_sizes, _resolution, _droplet_fits, _relaxed_cap_fits, _droplet_path,
-         _symmetric_mesh, _mesh_motion, _static_wetting)
+         _follow_interface, _symmetric_mesh, _mesh_motion, _static_wetting)

@@ -106,6 +106,13 @@ _CORE: dict[str, dict[str, Key]] = {
                            "mesh size at the interfaces [m] (default: eps / preset factor; "
                            "turek_hron: at the cylinder and flag, flag thickness / factor)"),
         "h_far": Key(FLOAT, None, positive, "mesh size far from the interfaces [m]"),
+        "follow_interface": Key(bool, False, None,
+                                "refine around the droplet's present interface and remesh as it "
+                                "moves, instead of over its whole path (droplet.path unused)"),
+        "remesh_margin": Key(FLOAT, 1.5, positive,
+                             "follow_interface: how far [in eps] the interface may move from "
+                             "where the mesh was refined before a remesh (the fine band is "
+                             "1.5 eps + this on either side of it)"),
         "steady": Key(bool, False, None,
                       "solve for the steady state (zero time derivatives, Newton with "
                       "continuation in the load) instead of time stepping"),
