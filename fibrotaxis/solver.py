@@ -1,7 +1,11 @@
 """Nonlinear solver: PETSc SNES driven by a dolfinx ``NonlinearProblem``. Knows nothing of physics.
 
-Newton with the backtracking line search (``newtonls`` + ``bt``: with a non-equilibrium start a
-full Newton step can invert cells; ``bt`` also backs off from NaN/Inf), MUMPS LU by default.
+Newton with full steps (``newtonls`` + ``basic``), and when that fails the same solve again from
+the same start with the backtracking line search (``bt``: a full step from a non-equilibrium
+start can invert cells; ``bt`` also backs off from NaN/Inf); MUMPS LU by default. Backtracking
+throughout costs more where it is not needed: near a kink of the residual (the fibers' tension
+switch) the full step raises ‖F‖ at first and still converges, while ``bt`` cuts it to a tenth
+at every iteration, creeping for 10–20 iterations where full steps take 3.
 Every PETSc option can be changed by prefix, e.g. ``-fibrotaxis_ksp_type gmres``, from the
 command line or ``PETSc.Options()``; options already set there take precedence over ours. Our
 defaults (`NewtonOptions.petsc`) enter the options database only while this solver reads it
@@ -45,10 +49,12 @@ class NewtonOptions:
     #: preconditioned by the last factorisation, which is rebuilt when the last linear solve
     #: took more than N GMRES iterations or failed (and at a solver's first iteration)
     reuse_lu: int = 0
+    #: the line search of a second try from the same start when a solve fails (None: none)
+    fallback_linesearch: str | None = "bt"
     prefix: str = "fibrotaxis_"
     #: defaults for the PETSc options database (under `prefix`); user settings win
     petsc: dict = field(default_factory=lambda: {
-        "snes_type": "newtonls", "snes_linesearch_type": "bt", **LU_OPTIONS})
+        "snes_type": "newtonls", "snes_linesearch_type": "basic", **LU_OPTIONS})
 
     def __post_init__(self):
         if self.reuse_lu:
@@ -191,9 +197,24 @@ class NewtonSolver:
 
     # --- solve ---------------------------------------------------------------------------------
     def solve(self) -> NewtonResult:
-        """Newton from the current value of u; u holds the result (also when not converged)."""
+        """Newton from the current value of u; u holds the result (also when not converged).
+        A failed solve is redone from the same start with `fallback_linesearch` (its
+        iterations are counted with the first try's)."""
+        start = self._x.copy()
+        result = self._solve(start)
+        fallback = self.options.fallback_linesearch
+        if not result.converged and fallback and self._set_linesearch(fallback):
+            try:
+                retry = self._solve(start)
+            finally:
+                self._set_linesearch(self.options.petsc["snes_linesearch_type"])
+            retry.iterations += result.iterations
+            result = retry
+        return result
+
+    def _solve(self, start) -> NewtonResult:
         self._r0, self._r = {}, {}
-        self._x.copy(self._solution)
+        start.copy(self._solution)
         with self._our_options():
             self.snes.solve(None, self._solution)
         self._sync(self._solution)
@@ -202,3 +223,14 @@ class NewtonSolver:
         return NewtonResult(converged=converged, iterations=self.snes.getIterationNumber(),
                             reason=_REASONS.get(reason, str(reason)), residuals=dict(self._r),
                             initial_residuals=dict(self._r0))
+
+    def _set_linesearch(self, kind: str) -> bool:
+        """Our line search becomes `kind` (False, nothing done: it is the user's, or already
+        `kind`)."""
+        name = "snes_linesearch_type"
+        if self.options.prefix + name not in self._ours or self._ours[self.options.prefix + name] == kind:
+            return False
+        self._ours[self.options.prefix + name] = kind
+        with self._our_options():
+            self.snes.setFromOptions()
+        return True

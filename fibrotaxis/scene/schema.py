@@ -137,8 +137,9 @@ _CORE: dict[str, dict[str, Key]] = {
                                "Newton: 0 factorises the Jacobian at every iteration; N > 0 "
                                "reuses the last LU as GMRES preconditioner until a solve takes "
                                "more than N GMRES iterations"),
-        "newton_linesearch": Key(str, "bt", choice("bt", "basic"),
-                                 "Newton: backtracking line search, or full steps"),
+        "newton_linesearch": Key(str, "basic", choice("basic", "bt"),
+                                 "Newton: full steps (a failed solve is redone with "
+                                 "backtracking), or backtracking throughout"),
         "mesh_extension": Key(FLOAT, 1e-9, positive,
                               "weight of the fluid mesh's harmonic extension (small: the "
                               "kinematic condition holds to that relative accuracy)"),
