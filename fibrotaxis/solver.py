@@ -215,14 +215,21 @@ class NewtonSolver:
     def _solve(self, start) -> NewtonResult:
         self._r0, self._r = {}, {}
         start.copy(self._solution)
+        error = None
         with self._our_options():
-            self.snes.solve(None, self._solution)
+            try:
+                self.snes.solve(None, self._solution)
+            except PETSc.Error as err:    # e.g. the LU of a singular Jacobian: a failed solve
+                error = f"PETSc error {err.ierr} in the linear solve"
         self._sync(self._solution)
         reason = self.snes.getConvergedReason()
-        converged = reason > 0 and all(np.isfinite(list(self._r.values())))
+        converged = error is None and reason > 0 and all(np.isfinite(list(self._r.values())))
+        if not converged:   # a failed factorisation must not be the next solve's
+            self.snes.getKSP().getPC().reset()
+            self._factorised = False
         return NewtonResult(converged=converged, iterations=self.snes.getIterationNumber(),
-                            reason=_REASONS.get(reason, str(reason)), residuals=dict(self._r),
-                            initial_residuals=dict(self._r0))
+                            reason=error or _REASONS.get(reason, str(reason)),
+                            residuals=dict(self._r), initial_residuals=dict(self._r0))
 
     def _set_linesearch(self, kind: str) -> bool:
         """Our line search becomes `kind` (False, nothing done: it is the user's, or already

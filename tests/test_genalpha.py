@@ -160,3 +160,32 @@ def test_solver_defaults_do_not_leak_into_the_next_solver():
         assert ksp_type(ksp_type="gmres") == "cg"
     finally:
         PETSc.Options().delValue("leak_ksp_type")
+
+
+@pytest.mark.parametrize("u0", [1.0, 3.0])
+def test_a_failed_full_step_solve_is_redone_with_backtracking(u0):
+    """atan(u) = 0: full Newton steps converge from |u0| < 1.39 and diverge beyond (the
+    iterates alternate and grow until the Jacobian 1/(1 + u²) underflows and the LU fails);
+    the backtracking retry then converges from the same start, on a fresh factorisation.
+    Without the fallback the solve from 3 fails; from 1 no retry is needed."""
+    from dolfinx import fem, mesh as dmesh
+    from mpi4py import MPI
+
+    from fibrotaxis import compat
+    V = compat.function_space(dmesh.create_unit_interval(MPI.COMM_SELF, 2), "DG", 0)
+    u = fem.Function(V)
+    F = ufl.atan(u) * ufl.TestFunction(V) * ufl.dx
+
+    def solve(**kw):
+        u.x.array[:] = u0
+        solver = NewtonSolver(F, u, options=NewtonOptions(rtol=1e-10, atol=1e-12, stol=0.0,
+                                                          max_it=15, prefix="atan_", **kw))
+        return solver.solve()
+    result = solve()
+    assert result.converged and np.allclose(u.x.array, 0.0, atol=1e-10)
+    plain = solve(fallback_linesearch=None)
+    assert plain.converged == (u0 < 1.39)
+    if u0 > 1.39:
+        assert result.iterations > plain.iterations   # the failed try's are counted too
+    else:
+        assert result.iterations == plain.iterations
