@@ -27,12 +27,14 @@ def interpolate_across(target: fem.Function, source: fem.Function) -> None:
     points = np.vstack(comm.allgather(mine))           # every rank's nodes, evaluated by all
     values, found = compat.eval_at_points(source, points)
     # one rank's value per node: the lowest rank that has it in its cells
-    first = np.where(found, comm.rank, comm.size)
-    owner = comm.allreduce(first, op=MPI.MIN)
+    first = np.where(found, comm.rank, comm.size).astype(np.int64)
+    owner = np.empty_like(first)
+    comm.Allreduce(first, owner, op=MPI.MIN)
     if np.any(owner == comm.size):
         raise ValueError(f"{int(np.sum(owner == comm.size))} nodes lie outside the source mesh")
+    values = np.ascontiguousarray(values, dtype=np.float64)
     values[owner != comm.rank] = 0.0
-    values = comm.allreduce(values, op=MPI.SUM)
+    comm.Allreduce(MPI.IN_PLACE, values, op=MPI.SUM)
     start = sum(comm.allgather(n_owned)[:comm.rank])
     target.x.array[:n_owned * bs] = values[start:start + n_owned].ravel()
     target.x.scatter_forward()

@@ -1,4 +1,5 @@
-"""Under mpirun -n 2: the coupled run gives the serial numbers (1e-8 relative)."""
+"""Under mpirun -n 2: the coupled run gives the serial numbers (1e-8 relative), also when it
+remeshes as it goes."""
 
 import csv
 import tempfile
@@ -12,12 +13,13 @@ from fibrotaxis.run import run_scene
 pytestmark = pytest.mark.skipif(MPI.COMM_WORLD.size < 2, reason="needs mpirun -n 2 or more")
 
 
-def _last_row(comm):
+def _last_row(comm, **overrides):
     out = comm.bcast(tempfile.mkdtemp(prefix="fibrotaxis-par-") if comm.rank == 0 else None, root=0)
     s = scene.load("fig3", {"numerics.eps": 40e-6, "numerics.dt": 5e-3,
                             "numerics.time_stepping": "fixed", "outputs.fields": False,
                             "outputs.pictures": False, "numerics.newton_rtol": 1e-10,
-                            "numerics.newton_atol": 1e-11, "numerics.newton_stol": 0.0})
+                            "numerics.newton_atol": 1e-11, "numerics.newton_stol": 0.0,
+                            **overrides})
     summary = run_scene(s, out, 7.5e-4, comm=comm, progress=False)
     comm.barrier()
     with open(f"{out}/timeseries.csv") as f:
@@ -30,3 +32,14 @@ def test_coupled_run_same_on_two_ranks_as_in_serial():
     for key in ("x_c_um", "uy_L_um", "uy_R_um", "alpha_L_deg", "alpha_R_deg", "energy"):
         assert par[key] == pytest.approx(ser[key], rel=1e-8), key
     assert par_summary["newton_iterations"] == ser_summary["newton_iterations"]
+
+
+def test_a_run_that_remeshes_is_the_same_on_two_ranks():
+    """A margin of 0.005 eps: a remesh after every step (gmsh on rank 0, the state carried
+    across ranks)."""
+    follow = {"numerics.follow_interface": True, "numerics.remesh_margin": 0.005}
+    par_summary, par = _last_row(MPI.COMM_WORLD, **follow)
+    ser_summary, ser = _last_row(MPI.COMM_SELF, **follow)
+    assert len(par_summary["remeshes"]) == len(ser_summary["remeshes"]) >= 3
+    for key in ("x_c_um", "uy_L_um", "uy_R_um", "energy"):
+        assert par[key] == pytest.approx(ser[key], rel=1e-8), key
