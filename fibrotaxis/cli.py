@@ -20,6 +20,9 @@ from .scene import RESOLUTIONS, SceneError, builtin_names, load
 #: points per interface width at the contact lines below which they pin on a deformable wall
 #: (measured: docs/results.md, "Convergence in ε"; the coarse preset eps/2 pins, eps/3 moves)
 PINNING_POINTS_PER_EPS = 3.0
+#: ... and below which the velocity is known not to be converged in h (Fig. 3 from eps/3 to
+#: eps/4.5: 21 -> 59 um/s at eps = 40 um, 77 -> 113 at 20 um; docs/results.md)
+UNCONVERGED_POINTS_PER_EPS = RESOLUTIONS["fine"]
 
 
 def _scene_args(p: argparse.ArgumentParser) -> None:
@@ -88,11 +91,16 @@ def contact_line_warning(scene) -> str | None:
     if not (scene.uses("solid") and scene.uses("wetting")):
         return None
     eps, h = scene["numerics"]["eps"], scene.mesh_sizes()["h_interface"]
-    if h <= eps / PINNING_POINTS_PER_EPS * (1 + 1e-12):
+    if h <= eps / UNCONVERGED_POINTS_PER_EPS * (1 + 1e-12):
         return None
-    return (f"warning: h = eps/{eps / h:.3g} at the interfaces: on a deformable wall the contact "
-            f"lines pin on meshes coarser than eps/{PINNING_POINTS_PER_EPS:g}, and the droplet's "
-            "velocity is wrong; use --resolution medium (or finer)")
+    if h > eps / PINNING_POINTS_PER_EPS * (1 + 1e-12):
+        return (f"warning: h = eps/{eps / h:.3g} at the interfaces: on a deformable wall the "
+                f"contact lines pin on meshes coarser than eps/{PINNING_POINTS_PER_EPS:g}, and "
+                "the droplet's velocity is wrong; use --resolution fine")
+    return (f"warning: h = eps/{eps / h:.3g} at the interfaces: the contact lines move, but the "
+            f"droplet's velocity is not converged in h (Fig. 3: +47 % from eps/3 to "
+            f"eps/{UNCONVERGED_POINTS_PER_EPS:g} at eps = 20 um); use --resolution fine, and "
+            "numerics.follow_interface = true to afford it")
 
 
 def cmd_run(args) -> int:

@@ -57,5 +57,7 @@ def test_bad_scene_stops_before_any_output(tmp_path):
 def test_a_run_on_a_mesh_where_the_contact_lines_pin_says_so_up_front():
     from fibrotaxis import cli
     assert "contact lines pin" in cli.contact_line_warning(scene.load("fig3"))      # h = eps/2
-    assert cli.contact_line_warning(scene.load("fig3", {"numerics.resolution": "medium"})) is None
+    assert "not converged" in cli.contact_line_warning(
+        scene.load("fig3", {"numerics.resolution": "medium"}))                   # h = eps/3
+    assert cli.contact_line_warning(scene.load("fig3", {"numerics.resolution": "fine"})) is None
     assert cli.contact_line_warning(scene.load("rigid_droplet")) is None            # rigid wall
