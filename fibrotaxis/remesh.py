@@ -78,8 +78,8 @@ class InterfaceFollower:
     def remesh(self, problem):
         """The problem rebuilt on a mesh refined around the present interface."""
         moved = self.moved(problem)
-        # the inside too: the liquid's flow carries the droplet's dissipation (with the band
-        # alone, the coarse inside of the coarse Fig. 3 ran 2.9x too fast)
+        # the inside too: the liquid's flow, whose dissipation sets the droplet's speed, stays
+        # as resolved as in the path box
         points = np.vstack([interface_points(problem), liquid_points(problem)])
         spec = meshing.follow_spec(problem.scene, self.length_unit, points)
         new = transfer(problem, build_mesh(spec, problem.mesh.comm))
