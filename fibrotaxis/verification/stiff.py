@@ -20,6 +20,14 @@ from .solid_cases import StaticSolid, _affine, _everywhere, _material
 __all__ = ["ridge_load", "homogeneous_deformation", "stiff_cases", "locking_table"]
 
 
+def _from_rest(max_it: int, prefix: str) -> NewtonOptions:
+    """Newton for a static solve from the undeformed state under the whole load: backtracking
+    throughout (full steps invert cells here; the counts of these cases are bt's)."""
+    options = NewtonOptions(**TIGHT, max_it=max_it, prefix=prefix, fallback_linesearch=None)
+    options.petsc["snes_linesearch_type"] = "bt"
+    return options
+
+
 def _status(result, health_error=None) -> str:
     if health_error is not None:
         return f"stopped: {health_error}"
@@ -42,8 +50,7 @@ def ridge_load(nu=0.25, degree=2, n=16, k1=0.0, k2=1.0, beta_deg=30.0, delta=0.0
     t = ufl.as_vector([0.0, load / (width * math.sqrt(math.pi)) * ufl.exp(-((x[0] - 0.5) / width) ** 2)])
     residual = prob.residual(traction=t, ds=ufl.Measure("ds", domain=m, subdomain_data=tags)(1),
                              quadrature_degree=2 * degree + 2)
-    result, health, error = prob.solve(residual, [bc], NewtonOptions(**TIGHT, max_it=max_it,
-                                                                     prefix="ridge_"))
+    result, health, error = prob.solve(residual, [bc], _from_rest(max_it, "ridge_"))
     top_dof = np.flatnonzero(np.isclose(prob.V.tabulate_dof_coordinates()[:, 0], 0.5)
                              & np.isclose(prob.V.tabulate_dof_coordinates()[:, 1], 1.0))
     uy = float(prob.u.x.array[2 * top_dof[0] + 1]) if top_dof.size else float("nan")
@@ -56,7 +63,7 @@ def homogeneous_deformation(F, kappa=5.0 / 3.0, mu=1.0, fibers=(), n=2):
     prob = StaticSolid(m, 1, _material(kappa, mu, fibers))
     G = np.asarray(F) - np.eye(2)
     bc = prob.bc(_everywhere, _affine(G))
-    return prob.solve(prob.residual(), [bc], NewtonOptions(**TIGHT, max_it=50, prefix="homog_"))
+    return prob.solve(prob.residual(), [bc], _from_rest(50, "homog_"))
 
 
 def stiff_cases() -> list[dict]:
