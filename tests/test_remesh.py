@@ -82,3 +82,16 @@ def test_a_run_that_remeshes_keeps_mass_and_motion(tmp_path, monkeypatch):
     assert 0 < abs(remeshed["energy_remeshed_rel"]) < 3e-3
     assert json.loads((tmp_path / "remeshed" / "summary.json").read_text())["remeshes"]
     assert (tmp_path / "remeshed" / "fields-1.xdmf").exists()
+
+
+def test_error_controlled_steps_go_on_after_a_remesh(tmp_path):
+    """Adaptive steps (tolerance 1e-2) through remeshes: the carried state holds its Dirichlet
+    conditions (c = 0 inside the solid), so the step after a remesh changes it by O(Δt) and the
+    controller goes on. With the interpolated c there, every attempt after a remesh had an
+    error estimate of ~5 tol whatever Δt, and the run stopped at dt_min."""
+    s = scene.load("fig3", dict(CHEAP, **{"numerics.time_stepping": "adaptive",
+                                          "numerics.time_tolerance": 1e-2,
+                                          "numerics.dt": 25e-6, "numerics.remesh_margin": 0.005}))
+    summary = run_scene(s, tmp_path, t_end_s=0.01, progress=False)
+    assert summary["status"] == "completed" and len(summary["remeshes"]) >= 3
+    assert summary["mass_drift_rel"] < 2e-8

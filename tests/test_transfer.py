@@ -41,9 +41,11 @@ def test_same_mesh_is_an_exact_restart():
     assert np.array_equal(new.ga.y_n.x.array, old.ga.y_n.x.array)
 
 
-FIELDS = {  # smooth fields on the box (lengths in R), one per field of the rigid droplet
-    "v": lambda x: ufl.as_vector([ufl.sin(x[0]) * ufl.cos(x[1]), 0.1 * x[0] * x[1] ** 2]),
-    "p": lambda x: ufl.cos(0.7 * x[0] + x[1]),
+FIELDS = {  # smooth fields on the box (lengths in R), one per field of the rigid droplet; v
+    # vanishes on the walls, as the carried state's conditions then make it
+    "v": lambda x: ufl.as_vector([ufl.sin(ufl.pi * x[0] / 5) * ufl.sin(ufl.pi * x[1] / 2.5),
+                                  0.1 * ufl.sin(2 * ufl.pi * x[0] / 5) * ufl.sin(ufl.pi * x[1] / 2.5)]),
+    "p": lambda x: ufl.cos(0.7 * x[0] + x[1]) - ufl.cos(0.7 * 5 + 2.5),   # 0 at the pinned corner
     "c": lambda x: 0.5 + 0.4 * ufl.sin(2 * x[0]) * ufl.cos(3 * x[1]),
     "mu": lambda x: x[0] * ufl.exp(-x[1]),
 }
