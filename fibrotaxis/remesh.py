@@ -59,9 +59,8 @@ class InterfaceFollower:
     (in ε) and the dofs before and after."""
 
     def __init__(self, problem):
-        num, d = problem.scene["numerics"], problem.dimless
-        self.margin = num["remesh_margin"] * d.Cn
-        self.length_unit = d.length
+        self.margin = problem.scene["numerics"]["remesh_margin"]   # in eps
+        self.length_unit = problem.dimless.length
         self.events: list[dict] = []
 
     def moved(self, problem) -> float:
@@ -73,7 +72,7 @@ class InterfaceFollower:
                      / problem.dimless.Cn)
 
     def due(self, problem) -> bool:
-        return self.moved(problem) * problem.dimless.Cn > self.margin
+        return self.moved(problem) > self.margin
 
     def remesh(self, problem):
         """The problem rebuilt on a mesh refined around the present interface."""
@@ -84,6 +83,5 @@ class InterfaceFollower:
         spec = meshing.follow_spec(problem.scene, self.length_unit, points)
         new = transfer(problem, build_mesh(spec, problem.mesh.comm))
         self.events.append({"t": problem.ga.t, "moved_eps": moved,
-                            "dofs_before": problem.fields.W.dofmap.index_map.size_global,
-                            "dofs_after": new.fields.W.dofmap.index_map.size_global})
+                            "dofs_before": problem.dofs, "dofs_after": new.dofs})
         return new

@@ -63,10 +63,6 @@ class _Outputs:
             self.interface.close()
 
 
-def _dofs(problem) -> int:
-    return problem.fields.W.dofmap.index_map.size_global
-
-
 class _Run:
     """One run's problem, solver, recorder and writers; after a remesh (`follow_interface`)
     all of them move to the rebuilt problem."""
@@ -82,7 +78,7 @@ class _Run:
             if scene["numerics"]["follow_interface"] else None
         mesh = self.problem.mesh
         output.say(f"mesh: {mesh.topology.index_map(mesh.topology.dim).size_global} cells, "
-                   f"{_dofs(self.problem)} dofs"
+                   f"{self.problem.dofs} dofs"
                    + ("; the fine band follows the interface" if self.follower else ""), comm=comm)
 
     def on_step(self, result, step):
@@ -156,7 +152,7 @@ def run_scene(scene, out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True) -> d
         "parameters": scene.as_toml_dict(),
         "versions": output.versions(),
         "status": status,
-        "dofs": _dofs(problem),
+        "dofs": problem.dofs,
         "remeshes": [{**e, "t": e["t"] * dimless.time} for e in run.follower.events]
         if run.follower else [],
     }

@@ -91,7 +91,7 @@ def main():
         t, x = np.array(track).T
         late = t >= t[-1] / 2
         velocity = np.polyfit(t[late], x[late], 1)[0] * d.velocity * 1e6
-        say(f"{res:<10} {problem.fields.W.dofmap.index_map.size_global:8d} {n:5d} "
+        say(f"{res:<10} {problem.dofs:8d} {n:5d} "
             f"{report.newton_iterations / n:11.2f} {(factorisations() - lu_before) / n:7.2f} "
             f"{ORDERINGS.get(used_ordering(solver), '?'):>8} "
             f"{wall:7.3f} {parts['assembly']:9.3f} "

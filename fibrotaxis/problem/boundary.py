@@ -8,9 +8,10 @@ import math
 import numpy as np
 from dolfinx import fem
 
+from fibrotaxis import compat
 from fibrotaxis.meshes import tags as T
 
-__all__ = ["conditions", "Loads"]
+__all__ = ["conditions", "Loads", "hold"]
 
 
 class Loads:
@@ -62,6 +63,16 @@ def walls(problem, name, cap, cap_all, sides, sides_all):
         faces += [(sides[2], 2), (sides[3], 2)]
     return b + [dirichlet(problem, name, tag) if sides_all
                 else dirichlet(problem, name, tag, component=axis) for tag, axis in faces]
+
+
+def hold(problem, state, rate=None) -> None:
+    """The problem's Dirichlet conditions on a state set outside Newton (an initial or a carried
+    one): their values on `state`, zero on `rate` (the conditions where it is used are constant)."""
+    fem.petsc.set_bc(compat.petsc_vec(state), problem.bcs)
+    state.x.scatter_forward()
+    if rate is not None:
+        fem.petsc.set_bc(compat.petsc_vec(rate), problem.bcs, None, 0.0)  # scale 0
+        rate.x.scatter_forward()
 
 
 def pin_fluid_fields_in_the_solid(problem, interface_tag):

@@ -15,6 +15,8 @@ from fibrotaxis.forms.kinematics import ALEMap
 from fibrotaxis.meshes import tags as T
 from fibrotaxis.solver import LU_OPTIONS
 
+from . import boundary
+
 __all__ = ["interface_profile", "set_initial_state"]
 
 
@@ -47,8 +49,7 @@ def set_initial_state(problem, distance=None) -> None:
         c0.interpolate(lambda x: interface_profile(distance(x), problem.dimless.Cn))
         ga.y_n.x.array[dofs] = c0.x.array
         ga.y_n.x.array[fields.collapsed("mu")[1]] = chemical_potential_of(problem, c0).x.array
-    fem.petsc.set_bc(compat.petsc_vec(ga.y_n), problem.bcs)
-    ga.y_n.x.scatter_forward()
+    boundary.hold(problem, ga.y_n)
     ga.restore()
     ga.reset_tracked()
 

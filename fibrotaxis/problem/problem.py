@@ -135,6 +135,11 @@ class Problem:
         return fem.locate_dofs_topological(V, self.mesh.topology.dim - 1,
                                            ft.indices[ft.values == tag])
 
+    @property
+    def dofs(self) -> int:
+        """Global size of the mixed space."""
+        return self.fields.W.dofmap.index_map.size_global
+
     def compile(self, form):
         """A form compiled with the problem's quadrature degree."""
         return fem.form(form, **compat.jit_kwargs(self.form_options))

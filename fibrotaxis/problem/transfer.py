@@ -10,6 +10,7 @@ from mpi4py import MPI
 
 from fibrotaxis import compat, observables as O
 
+from .boundary import hold
 from .problem import Problem
 
 __all__ = ["transfer", "interpolate_across", "restore_mass"]
@@ -93,7 +94,10 @@ def transfer(problem: Problem, meshdata) -> Problem:
     else:
         _carry(new, problem, old.y_n, ga.y_n, state=True)
         _carry(new, problem, old.ydot_n, ga.ydot_n)
-        _hold_conditions(new, ga.y_n, ga.ydot_n)
+        # c inside the solid next to the wetted surface, interpolated, is not the pinned 0: the
+        # first step would change it by O(1) whatever Δt, and the error-controlled steps
+        # collapsed to dt_min (Fig. 3 at ε = 20 µm, fine, first remesh)
+        hold(new, ga.y_n, ga.ydot_n)
         if "c" in new.fields:
             restore_mass(new, O.mass(problem))
         ga.history = [(_interpolated_state(new, problem, y), h) for y, h in old.history]
@@ -125,23 +129,11 @@ def restore_mass(problem: Problem, mass: float) -> None:
         target.x.scatter_forward()
 
 
-def _hold_conditions(problem: Problem, state: fem.Function, rate: fem.Function | None = None):
-    """The Dirichlet conditions on a carried state (their values) and rate (zero: a layer's
-    conditions are constant). Interpolated, c inside the solid next to the wetted surface is not
-    the pinned 0, and the first step would change it by O(1) whatever Δt: the step controller
-    then cut Δt to its minimum and the run stopped (Fig. 3 at ε = 20 µm, fine, first remesh)."""
-    fem.petsc.set_bc(compat.petsc_vec(state), problem.bcs)
-    state.x.scatter_forward()
-    if rate is not None:
-        fem.petsc.set_bc(compat.petsc_vec(rate), problem.bcs, None, 0.0)  # scale 0
-        rate.x.scatter_forward()
-
-
 def _interpolated_state(new: Problem, old: Problem, array) -> np.ndarray:
     """A history state carried like y_n (its profile, its conditions), for the error estimate's
     extrapolation to see the same kind of state."""
     source, target = fem.Function(old.fields.W), fem.Function(new.fields.W)
     source.x.array[:] = array
     _carry(new, old, source, target, state=True)
-    _hold_conditions(new, target)
+    hold(new, target)
     return target.x.array.copy()
