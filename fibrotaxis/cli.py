@@ -4,6 +4,8 @@
     fibrotaxis params SCENE [--set k=v ...] [--json]
     fibrotaxis mesh SCENE --out DIR [--set k=v ...] [--resolution coarse|medium|fine]
     fibrotaxis run SCENE [--set k=v ...] [--out DIR] [--t-end SECONDS] [--resolution ...]
+                   [--checkpoint-every N]
+    fibrotaxis run --restart DIR [--t-end SECONDS]  continue a run from its last checkpoint
 
 SCENE is a built-in name or a path to a TOML file. A scene that cannot be run is reported in one
 line on stderr with exit status 2, before any compute.
@@ -25,8 +27,9 @@ PINNING_POINTS_PER_EPS = 3.0
 UNCONVERGED_POINTS_PER_EPS = RESOLUTIONS["fine"]
 
 
-def _scene_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("scene", help="built-in scene name or path to a TOML file")
+def _scene_args(p: argparse.ArgumentParser, optional: bool = False) -> None:
+    p.add_argument("scene", help="built-in scene name or path to a TOML file",
+                   **({"nargs": "?"} if optional else {}))
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scene key, e.g. --set solid.E=10e3 (repeatable)")
     p.add_argument("--resolution", choices=list(RESOLUTIONS), help="mesh preset (numerics.resolution)")
@@ -104,6 +107,12 @@ def contact_line_warning(scene) -> str | None:
 
 
 def cmd_run(args) -> int:
+    if args.restart:
+        return _restart(args)
+    if args.scene is None:
+        raise SceneError("give a scene, or --restart DIR")
+    if args.checkpoint_every is not None:
+        args.overrides.append(f"outputs.checkpoint_every={args.checkpoint_every}")
     scene = _load(args)
     from . import compat  # noqa: F401  (VTK before dolfinx)
     from . import output
@@ -115,7 +124,30 @@ def cmd_run(args) -> int:
     warning = contact_line_warning(scene)
     if warning:
         output.say(warning)
-    summary = run_scene(scene, out, args.t_end)
+    return _report(scene, run_scene(scene, out, args.t_end), out)
+
+
+def _restart(args) -> int:
+    """`run --restart DIR`: the run in DIR continued; its scene is DIR/scene.toml, unchanged."""
+    given = [flag for flag, value in (("SCENE", args.scene), ("--set", args.overrides),
+                                      ("--resolution", args.resolution), ("--out", args.out),
+                                      ("--checkpoint-every", args.checkpoint_every)) if value]
+    if given:
+        raise SceneError(f"--restart continues the run as it was set up: {', '.join(given)} "
+                         "cannot be given with it (only --t-end)")
+    from . import compat  # noqa: F401  (VTK before dolfinx)
+    from .checkpoint import CheckpointError
+    from .run import resume
+    try:
+        summary = resume(args.restart, args.t_end)
+    except CheckpointError as err:
+        raise SceneError(str(err)) from None
+    return _report(load(f"{args.restart}/scene.toml"), summary, args.restart)
+
+
+def _report(scene, summary: dict, out) -> int:
+    """The closing lines of a run; exit status 0 when it completed."""
+    from . import output
     output.say(f"scene {scene.name}: {summary['status']}; {summary['steps']} steps, "
                f"{summary['newton_iterations']} Newton iterations, {summary['wall_s']:.0f} s wall, "
                f"{summary['dofs']} dofs")
@@ -144,9 +176,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=cmd_mesh)
     p = sub.add_parser("run", help="run a scene; write summary, time series, fields, pictures")
-    _scene_args(p)
+    _scene_args(p, optional=True)
     p.add_argument("--out", help="output folder (default results/SCENE)")
-    p.add_argument("--t-end", type=float, help="end time [s] (default numerics.t_end)")
+    p.add_argument("--t-end", type=float, help="end time [s] (default numerics.t_end; with "
+                   "--restart the run's own)")
+    p.add_argument("--checkpoint-every", type=int, metavar="N",
+                   help="a checkpoint every N accepted steps (outputs.checkpoint_every)")
+    p.add_argument("--restart", metavar="DIR",
+                   help="continue the run in DIR from its last checkpoint, writing into DIR")
     p.set_defaults(func=cmd_run)
     return parser
 
@@ -156,7 +193,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except SceneError as err:
-        print(f"fibrotaxis: error: {err}", file=sys.stderr)
+        from mpi4py import MPI
+        if MPI.COMM_WORLD.rank == 0:
+            print(f"fibrotaxis: error: {err}", file=sys.stderr)
         return 2
 
 

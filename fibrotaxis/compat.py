@@ -6,6 +6,7 @@ the code calls these functions and never tests the version itself.
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import sys
 
@@ -23,7 +24,7 @@ import dolfinx.plot  # noqa: E402
 
 __all__ = ["DOLFINX_VERSION", "model_to_mesh", "write_meshtags", "vtk_mesh", "jit_kwargs", "entity_coordinates",
            "function_space", "mixed_space", "quadrature_space", "interpolate_quadrature",
-           "petsc_vec", "eval_at_points"]
+           "petsc_vec", "eval_at_points", "geometry_cells"]
 
 DOLFINX_VERSION: tuple[int, int] = tuple(int(x) for x in dolfinx.__version__.split(".")[:2])
 _OLD = DOLFINX_VERSION < (0, 7)
@@ -36,15 +37,37 @@ else:
     import basix.ufl
 
 
-def model_to_mesh(model, comm, rank: int, gdim: int):
-    """gmsh model (built on `rank`) → (mesh, cell_tags, facet_tags), distributed over `comm`.
+def model_to_mesh(model, comm, rank: int, gdim: int, partition=None):
+    """gmsh model (built on `rank`) → (mesh, cell_tags, facet_tags, partition), distributed
+    over `comm`.
 
     Cells sharing a facet across ranks are ghosted (shared_facet), so that interior-facet
-    integrals over the fluid–solid interface see both sides on every rank."""
-    if _OLD:  # 0.5.2 ghosts shared facets by default and takes no partitioner here
-        return tuple(_gmshio.model_to_mesh(model, comm, rank, gdim=gdim)[:3])
-    partitioner = dolfinx.mesh.create_cell_partitioner(dolfinx.mesh.GhostMode.shared_facet)
-    return tuple(_gmshio.model_to_mesh(model, comm, rank, gdim=gdim, partitioner=partitioner)[:3])
+    integrals over the fluid–solid interface see both sides on every rank. `partition`: this
+    rank's part of the cell partition (the graph partitioner's destinations, (offsets, data)),
+    as returned by an earlier call for the same model: replayed, it gives the same mesh on every
+    rank (the partitioners are not deterministic in parallel); recorded otherwise."""
+    recorded = {}
+
+    def graph_partitioner(comm_, nparts, graph, ghosting):
+        if partition is not None:
+            return dolfinx.cpp.graph.AdjacencyList_int32(partition[1], partition[0])
+        destinations = dolfinx.cpp.graph.partitioner()(comm_, nparts, graph, ghosting)
+        recorded["partition"] = (destinations.offsets.copy(), destinations.array.copy())
+        return destinations
+
+    if _OLD:  # 0.5.2 ghosts shared facets by default, and its model_to_mesh takes no partitioner
+        partitioner = dolfinx.cpp.mesh.create_cell_partitioner(graph_partitioner)
+        create = _gmshio.create_mesh
+        _gmshio.create_mesh = functools.partial(create, partitioner=partitioner)
+        try:
+            out = _gmshio.model_to_mesh(model, comm, rank, gdim=gdim)[:3]
+        finally:
+            _gmshio.create_mesh = create
+    else:
+        partitioner = dolfinx.cpp.mesh.create_cell_partitioner(
+            graph_partitioner, dolfinx.mesh.GhostMode.shared_facet)
+        out = _gmshio.model_to_mesh(model, comm, rank, gdim=gdim, partitioner=partitioner)[:3]
+    return (*out, partition if partition is not None else recorded["partition"])
 
 
 def write_meshtags(xdmf: dolfinx.io.XDMFFile, tags, mesh) -> None:
@@ -163,6 +186,12 @@ def cell_dofs(V, n_cells: int):
     if _OLD:
         return dm.list.array.reshape(-1, dm.dof_layout.num_dofs)[:n_cells]
     return dm.list[:n_cells]
+
+
+def geometry_cells(mesh) -> np.ndarray:
+    """The mesh geometry's cell-to-node array (flat on 0.5.2, 2D on 0.9)."""
+    dm = mesh.geometry.dofmap
+    return dm.array if _OLD else dm
 
 
 def eval_at_points(f, points):

@@ -47,6 +47,10 @@ from . import compat
 __all__ = ["GeneralizedAlpha", "jwh_parameters", "is_mixed"]
 
 
+#: the scheme's fem.Constants (a step's size and parameters)
+_CONSTANTS = ("dt", "alpha_m", "alpha_f", "gamma")
+
+
 def jwh_parameters(rho_inf: float) -> tuple[float, float, float]:
     """(α_m, α_f, γ) of the first-order generalized-α method for spectral radius ρ∞."""
     if not 0.0 <= rho_inf <= 1.0:
@@ -150,6 +154,31 @@ class GeneralizedAlpha:
                 compat.interpolate_quadrature(qdot_n, rate)
             else:
                 qdot_n.x.array[:] = 0.0
+
+    # --- state --------------------------------------------------------------------------------
+    def state(self) -> dict:
+        """Everything the next step depends on, copied: the time, the step size and the
+        scheme's parameters, y_n, ẏ_n, the error estimate's history and the tracked q_n, q̇_n
+        (local arrays, ghosts included)."""
+        return {"t": self.t, "rho_inf": self.rho_inf,
+                "constants": {name: float(getattr(self, name).value) for name in _CONSTANTS},
+                "y_n": self.y_n.x.array.copy(), "ydot_n": self.ydot_n.x.array.copy(),
+                "history": [(y.copy(), h) for y, h in self.history],
+                "tracked": [(q_n.x.array.copy(), qdot_n.x.array.copy())
+                            for _, q_n, qdot_n, _ in self.tracked]}
+
+    def set_state(self, state: dict, fields: bool = True) -> None:
+        """Take `state` (from `state()`): the scalars, and with `fields` the arrays (on the same
+        mesh and layout); then y ← y_n."""
+        self.t, self.rho_inf = state["t"], state["rho_inf"]
+        for name, value in state["constants"].items():
+            getattr(self, name).value = value
+        if fields:
+            self.y_n.x.array[:], self.ydot_n.x.array[:] = state["y_n"], state["ydot_n"]
+            self.history = [(y.copy(), h) for y, h in state["history"]]
+            for (_, q_n, qdot_n, _), (q, qdot) in zip(self.tracked, state["tracked"], strict=True):
+                q_n.x.array[:], qdot_n.x.array[:] = q, qdot
+        self.restore()
 
     def residual(self, R: Callable):
         """The discrete residual: `R(y, ydot)` evaluated at the stage values."""

@@ -22,8 +22,8 @@ import fibrotaxis
 
 from . import compat
 
-__all__ = ["say", "versions", "git_revision", "prepare", "write_summary", "write_mesh",
-           "TimeSeriesWriter", "FieldWriter", "InterfaceWriter"]
+__all__ = ["say", "versions", "git_revision", "prepare", "write_summary", "record_restart",
+           "write_mesh", "TimeSeriesWriter", "FieldWriter", "InterfaceWriter"]
 
 
 def say(*args, comm=MPI.COMM_WORLD, **kwargs) -> None:
@@ -83,16 +83,38 @@ def prepare(out: str | Path, scene, dimensionless, comm=MPI.COMM_WORLD) -> Path:
         out.mkdir(parents=True, exist_ok=True)
         (out / "scene.toml").write_text(tomli_w.dumps(scene.as_toml_dict()))
         record = {"scene": scene.name, "command": sys.argv,
-                  "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+                  "date": _now(),
                   "versions": versions(), "dimensionless": dimensionless.as_dict()}
         (out / "run.json").write_text(json.dumps(record, indent=2) + "\n")
     comm.barrier()
     return out
 
 
-def write_summary(out: Path, summary: dict, comm=MPI.COMM_WORLD) -> None:
+def record_restart(out: Path, step: int, t_s: float, comm=MPI.COMM_WORLD) -> None:
+    """Add a restart (from accepted step `step`, at t_s) to run.json's `restarts`."""
     if comm.rank == 0:
-        (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_jsonable) + "\n")
+        path = out / "run.json"
+        record = json.loads(path.read_text())
+        record.setdefault("restarts", []).append({
+            "step": step, "t_s": t_s, "command": sys.argv, "date": _now(), "versions": versions()})
+        _write_text(path, json.dumps(record, indent=2) + "\n")
+    comm.barrier()
+
+
+def write_summary(out: Path, summary: dict, comm=MPI.COMM_WORLD) -> None:
+    """summary.json, replaced atomically (a killed run leaves the previous one whole)."""
+    if comm.rank == 0:
+        _write_text(out / "summary.json", json.dumps(summary, indent=2, default=_jsonable) + "\n")
+
+
+def _write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+def _now() -> str:
+    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
 
 
 def _jsonable(x):
@@ -117,14 +139,18 @@ def write_mesh(meshdata, path: str | Path) -> Path:
 
 
 class TimeSeriesWriter:
-    """timeseries.csv: one row per accepted step, the columns in a fixed order (rank 0)."""
+    """timeseries.csv: one row per accepted step, the columns in a fixed order, flushed after
+    every row (rank 0). `rows`: written first (a restart's rows up to its checkpoint: a killed
+    run may have written more)."""
 
-    def __init__(self, path: Path, columns: list[str], comm=MPI.COMM_WORLD):
+    def __init__(self, path: Path, columns: list[str], comm=MPI.COMM_WORLD, rows=()):
         self.columns = columns
         self.file = open(path, "w", newline="") if comm.rank == 0 else None
         if self.file is not None:
             self.writer = csv.writer(self.file)
             self.writer.writerow(columns)
+        for row in rows:
+            self.write(row)
 
     def write(self, row: dict) -> None:
         if self.file is not None:

@@ -3,6 +3,7 @@ by the column names); at the end, a summary. They measure; `fibrotaxis.output` w
 
 from __future__ import annotations
 
+import copy
 import time
 
 import numpy as np
@@ -40,9 +41,30 @@ class _Recorder:
         self.steps = self.newton_iterations = self.rejected = 0
         self.time_errors = []        # accepted steps' err (relative to the tolerance)
 
+    #: attributes that hold the problem or its mesh: rebuilt, not part of the state
+    _BOUND = ("problem", "d", "surface_c", "surface_u", "P1v")
+
+    def state(self) -> dict:
+        """The rows, counters and accumulated budgets (copies; for a checkpoint), the wall
+        clock as the time elapsed so far."""
+        out = {k: copy.deepcopy(v) for k, v in vars(self).items()
+               if k not in self._BOUND and k != "t0_wall"}
+        out["wall_elapsed"] = self.wall()
+        return out
+
+    def set_state(self, state: dict) -> None:
+        """Go on from `state()` (the problem bound is this recorder's own)."""
+        state = copy.deepcopy(state)
+        self.t0_wall = time.perf_counter() - state.pop("wall_elapsed")
+        vars(self).update(state)
+
+    def wall(self) -> float:
+        """Wall time since the run started (restarts: the segments' sum) [s]."""
+        return time.perf_counter() - self.t0_wall
+
     def _append(self, row: dict, result, step) -> dict:
         row.update(dt_s=step.dt * self.d.time, newton_its=result.iterations,
-                   wall_s=time.perf_counter() - self.t0_wall, err_est=step.error,
+                   wall_s=self.wall(), err_est=step.error,
                    rejected=step.rejections)
         self.steps += 1
         self.newton_iterations += result.iterations

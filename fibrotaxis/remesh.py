@@ -80,6 +80,9 @@ class InterfaceFollower:
         # the inside too: the liquid's flow, whose dissipation sets the droplet's speed, stays
         # as resolved as in the path box
         points = np.vstack([interface_points(problem), liquid_points(problem)])
+        # in an order of their own, not the ranks': gmsh's mesh depends on it, and a run on
+        # N ranks must not depend on how its mesh was partitioned
+        points = points[np.lexsort(points.T[::-1])]
         spec = meshing.follow_spec(problem.scene, self.length_unit, points)
         new = transfer(problem, build_mesh(spec, problem.mesh.comm))
         self.events.append({"t": problem.ga.t, "moved_eps": moved,

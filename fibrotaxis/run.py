@@ -3,41 +3,57 @@ writing as it goes. The output folder's contract is docs/outputs.md."""
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 from mpi4py import MPI
 
-from . import output, problem as P
+from . import checkpoint, output, problem as P
+from .meshes import build as build_mesh
 from .parameters import dimensionless
+from .scene import load as load_scene
 from .record import recorder_for
 from .remesh import InterfaceFollower
 from .steady import continuation
 from .stepping import Step, StepFailure, march
 
-__all__ = ["run_scene"]
+__all__ = ["run_scene", "resume"]
 
 
 class _Outputs:
-    """The writers of one run, fed after every accepted step."""
+    """The writers of one run, fed after every accepted step. `state`: a restart's (`state()`
+    of the run it continues): the time series is rewritten up to the checkpoint and the fields
+    go on in a new file."""
 
-    def __init__(self, problem, recorder, out: Path, every: int):
+    def __init__(self, problem, recorder, out: Path, every: int, state: dict | None = None):
         comm = problem.mesh.comm
         self.problem, self.recorder, self.every, self.steps = problem, recorder, every, 0
-        self.out, self.meshes = out, 0
-        self.series = output.TimeSeriesWriter(out / "timeseries.csv", recorder.columns, comm)
-        self.fields = output.FieldWriter(problem, out / "fields.xdmf") if every else None
+        self.out, self.segments = out, 0
+        self.series = output.TimeSeriesWriter(out / "timeseries.csv", recorder.columns, comm,
+                                              recorder.rows)
         self.droplet = hasattr(recorder, "surface")
         self.interface = output.InterfaceWriter(out / "interface.csv", recorder.d.length * 1e6,
                                                 comm) if self.droplet else None
+        if state is not None:
+            self.steps, self.segments = state["steps"], state["segments"] + 1
+            if self.interface is not None:
+                self.interface.profiles = state["profiles"]
+        self.fields = output.FieldWriter(problem, self._fields_path()) if every else None
+
+    def _fields_path(self) -> Path:
+        """fields.xdmf, then fields-<k>.xdmf after the k-th remesh or restart (an XDMF series
+        holds one mesh, and a killed run's file may end mid-write)."""
+        return self.out / (f"fields-{self.segments}.xdmf" if self.segments else "fields.xdmf")
+
+    def state(self) -> dict:
+        return {"steps": self.steps, "segments": self.segments,
+                "profiles": list(self.interface.profiles) if self.interface is not None else []}
 
     def rebind(self, problem) -> None:
-        """Go on with a rebuilt problem: its fields go to a new file, fields-<k>.xdmf (the
-        k-th remesh), since an XDMF series holds one mesh."""
+        """Go on with a rebuilt problem: its fields go to a new file."""
         if self.fields is not None:
             self.fields.close()
-            self.meshes += 1
-            self.fields = output.FieldWriter(problem, self.out / f"fields-{self.meshes}.xdmf")
+            self.segments += 1
+            self.fields = output.FieldWriter(problem, self._fields_path())
         self.problem = problem
 
     def __call__(self, row: dict) -> None:
@@ -65,27 +81,53 @@ class _Outputs:
 
 class _Run:
     """One run's problem, solver, recorder and writers; after a remesh (`follow_interface`)
-    all of them move to the rebuilt problem."""
+    all of them move to the rebuilt problem. From a checkpoint (`restart`) every part takes
+    its saved state."""
 
-    def __init__(self, scene, comm, dimless, out: Path):
-        self.problem = P.build(scene, comm, dimless)
-        P.set_initial_state(self.problem)
+    def __init__(self, scene, comm, dimless, out: Path, t_end, restart=None):
+        self.out, self.t_end = out, t_end
+        if restart is None:
+            self.problem = P.build(scene, comm, dimless)
+            P.set_initial_state(self.problem)
+        else:
+            self.problem = _restored_problem(scene, comm, dimless, restart)
         self.solver = P.newton_solver(self.problem)
         self.recorder = recorder_for(self.problem)
+        if restart is not None:
+            self.recorder.set_state(restart.state["recorder"])
         self.outputs = _Outputs(self.problem, self.recorder, out,
-                                scene["outputs"]["every"] if scene["outputs"]["fields"] else 0)
+                                scene["outputs"]["every"] if scene["outputs"]["fields"] else 0,
+                                restart.state["outputs"] if restart else None)
         self.follower = InterfaceFollower(self.problem) \
             if scene["numerics"]["follow_interface"] else None
+        if restart is not None and self.follower is not None:
+            self.follower.events = restart.state["remeshes"]
+        steady = self.problem.steady
+        self.policy = None if steady else P.time_policy(self.problem)
+        self.dt_next, self.checkpointed = None, None
+        if restart is not None:
+            vars(self.policy).update(restart.state["policy"])
+            self.dt_next = restart.state["dt_next"]
+        self.schedule = None if steady else checkpoint.Schedule(
+            scene["outputs"]["checkpoint_every"], scene["outputs"]["checkpoint_wall_s"], comm)
         mesh = self.problem.mesh
         output.say(f"mesh: {mesh.topology.index_map(mesh.topology.dim).size_global} cells, "
                    f"{self.problem.dofs} dofs"
                    + ("; the fine band follows the interface" if self.follower else ""), comm=comm)
 
     def on_step(self, result, step):
-        """Record and write the accepted step; remesh when the interface has left its band."""
+        """Record and write the accepted step; remesh when the interface has left its band;
+        checkpoint when due."""
         self.outputs(self.recorder(result, step))
-        if self.follower is None or not self.follower.due(self.problem):
-            return None
+        self.dt_next = step.next_dt
+        rebuilt = None
+        if self.follower is not None and self.follower.due(self.problem):
+            rebuilt = self._remesh()
+        if self.schedule.due(self.recorder.steps):
+            self.write_checkpoint()
+        return rebuilt
+
+    def _remesh(self):
         energy = self.recorder.energy_prev
         self.problem = self.follower.remesh(self.problem)
         self.solver = P.newton_solver(self.problem)
@@ -97,7 +139,32 @@ class _Run:
                    f"{event['dofs_after']} dofs", comm=self.problem.mesh.comm)
         return self.problem.ga, self.solver
 
-    def solve(self, t_end, policy, progress):
+    def write_checkpoint(self, unless_written: bool = False) -> None:
+        """The run as it stands after its last accepted step (checkpoint's module doc); with
+        `unless_written`, not if that step's is the last written."""
+        if unless_written and self.checkpointed == self.recorder.steps:
+            return
+        ga_state = self.problem.ga.state()
+        offsets, cells = self.problem.meshdata.partition
+        arrays = {"y_n": ga_state.pop("y_n"), "ydot_n": ga_state.pop("ydot_n"),
+                  "partition_offsets": offsets, "partition_cells": cells}
+        for k, (y, _) in enumerate(ga_state["history"]):
+            arrays[f"history_{k}"] = y
+        for k, (q, qdot) in enumerate(ga_state.pop("tracked")):
+            arrays[f"tracked_{k}"], arrays[f"tracked_rate_{k}"] = q, qdot
+        ga_state["history"] = [h for _, h in ga_state["history"]]
+        state = {"integrator": ga_state, "policy": dict(vars(self.policy)),
+                 "dt_next": self.dt_next, "t_end": self.t_end,
+                 "recorder": self.recorder.state(), "outputs": self.outputs.state(),
+                 "remeshes": list(self.follower.events) if self.follower else [],
+                 "spec": self.problem.meshdata.spec,
+                 "fingerprints": self.problem.mesh.comm.gather(
+                     checkpoint.fingerprint(self.problem.mesh), root=0)}
+        checkpoint.write(self.out, self.recorder.steps, state, arrays, self.problem.mesh.comm)
+        self.schedule.written()
+        self.checkpointed = self.recorder.steps
+
+    def solve(self, t_end, progress):
         """Time-step (or continue to the steady state), recording and writing after every step."""
         problem = self.problem
         if problem.steady:
@@ -113,51 +180,94 @@ class _Run:
                            result.iterations)
             return rebuilt
         try:
-            march(problem.ga, self.solver, t_end, policy, on_step,
-                  lambda t: self.problem.set_time(t))
+            march(problem.ga, self.solver, t_end, self.policy, on_step,
+                  lambda t: self.problem.set_time(t), self.dt_next)
+        except StepFailure:
+            self.write_checkpoint(unless_written=True)      # the last good state
+            raise
+        else:   # a restart with a later t_end goes on from here
+            self.write_checkpoint(unless_written=True)
         finally:
             if bar is not None:
                 bar.close()
+
+
+def _restored_problem(scene, comm, dimless, restart):
+    """The problem on its checkpoint's mesh (rebuilt from the spec, checked against the
+    fingerprints), in its checkpoint's state."""
+    state, arrays = restart.state, restart.arrays
+    partition = (arrays["partition_offsets"], arrays["partition_cells"])
+    problem = P.Problem(scene, build_mesh(state["spec"], comm, partition), dimless)
+    if comm.allgather(checkpoint.fingerprint(problem.mesh)) != state["fingerprints"]:
+        raise checkpoint.CheckpointError(
+            "the mesh rebuilt from the checkpoint's spec and partition differs from the one it "
+            "was written on (another gmsh or dolfinx version?): it cannot be continued here")
+    ga_state = dict(state["integrator"], y_n=arrays["y_n"], ydot_n=arrays["ydot_n"])
+    ga_state["history"] = [(arrays[f"history_{k}"], h)
+                           for k, h in enumerate(state["integrator"]["history"])]
+    ga_state["tracked"] = [(arrays[f"tracked_{k}"], arrays[f"tracked_rate_{k}"])
+                           for k in range(len(problem.ga.tracked))]
+    problem.ga.set_state(ga_state)
+    return problem
 
 
 def run_scene(scene, out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True) -> dict:
     """Run a scene; returns the summary (also written to out/summary.json)."""
     dimless = dimensionless(scene)
     out = output.prepare(out, scene, dimless, comm)
-    run = _Run(scene, comm, dimless, out)
-    steady = run.problem.steady
-    policy = None if steady else P.time_policy(run.problem)
-    t_end = (t_end_s if t_end_s is not None else scene["numerics"]["t_end"]) / dimless.time \
-        if not steady else None
-    status, wall0 = "completed", time.perf_counter()
+    t_end = None if scene["numerics"]["steady"] else \
+        (t_end_s if t_end_s is not None else scene["numerics"]["t_end"]) / dimless.time
+    return _execute(_Run(scene, comm, dimless, out, t_end), out, progress and comm.rank == 0)
+
+
+def resume(out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True) -> dict:
+    """Continue the run in `out` from its last checkpoint, to `t_end_s` (default: the end time
+    it was started with), writing on into the same folder; returns the summary. The result is
+    the uninterrupted run's (docs/outputs.md, "Checkpoints")."""
+    out = Path(out)
+    restart = checkpoint.read(out, comm)
+    scene = load_scene(out / "scene.toml")
+    dimless = dimensionless(scene)
+    t_end = restart.state["t_end"] if t_end_s is None else t_end_s / dimless.time
+    run = _Run(scene, comm, dimless, out, t_end, restart)
+    output.record_restart(out, run.recorder.steps, run.problem.ga.t * dimless.time, comm)
+    output.say(f"restarted from step {run.recorder.steps} at t = "
+               f"{run.problem.ga.t * dimless.time:.6g} s, to {t_end * dimless.time:.6g} s", comm=comm)
+    return _execute(run, out, progress and comm.rank == 0)
+
+
+def _execute(run, out: Path, progress: bool) -> dict:
+    """March (or continue) `run` to its end, then write the summary and the pictures."""
+    status = "completed"
     try:
-        run.solve(t_end, policy, progress and comm.rank == 0)
+        run.solve(run.t_end, progress)
     except StepFailure as err:
         status = str(err)
     finally:
         run.outputs.close()
-    problem, recorder = run.problem, run.recorder
-    error = recorder.error(policy)
+    problem, recorder, dimless = run.problem, run.recorder, run.problem.dimless
+    error = recorder.error(run.policy)
     summary = {
         "steps": recorder.steps,
         "rejected_steps": recorder.rejected,
         "newton_iterations": recorder.newton_iterations,
-        "wall_s": time.perf_counter() - wall0,
+        "wall_s": recorder.wall(),
         "t_end_s": problem.ga.t * dimless.time,
         **recorder.summary(),
         "time_error_estimate": error["time_error_estimate"],
         "error": error,
         "dimensionless": dimless.eight(),
         "numbers": dimless.numbers,
-        "parameters": scene.as_toml_dict(),
+        "parameters": problem.scene.as_toml_dict(),
         "versions": output.versions(),
         "status": status,
         "dofs": problem.dofs,
         "remeshes": [{**e, "t": e["t"] * dimless.time} for e in run.follower.events]
         if run.follower else [],
     }
+    comm = problem.mesh.comm
     output.write_summary(out, summary, comm)
-    if comm.rank == 0 and scene["outputs"]["pictures"] and recorder.rows:
+    if comm.rank == 0 and problem.scene["outputs"]["pictures"] and recorder.rows:
         from .plotting import run_pictures
         run_pictures(problem, recorder, run.outputs.interface, out)
     return summary

@@ -49,6 +49,7 @@ class Step:
     dt: float
     error: float        # err relative to the tolerance (nan at fixed steps)
     rejections: int     # attempts redone before it
+    next_dt: float = math.nan   # the step the policy chose next (its state already updated)
 
 
 @dataclass
@@ -169,13 +170,15 @@ def step(ga, solver):
     return result
 
 
-def march(ga, solver, t_end: float, policy, on_step=None, set_time=None) -> MarchReport:
+def march(ga, solver, t_end: float, policy, on_step=None, set_time=None,
+          dt_next: float | None = None) -> MarchReport:
     """Advance `ga` to t_end (dimensionless) with `policy` (FixedSteps or Adaptive), solving
     each step with `solver`; `set_time(t_{n+1})` before each attempt; `on_step(result, Step)`
     after every accepted step, which may return a new (integrator, solver) pair to go on with:
-    the same model rebuilt at the same time and state, e.g. on another mesh."""
+    the same model rebuilt at the same time and state, e.g. on another mesh. `dt_next`: the
+    first step to try (default the policy's first; a restart's is its `Step.next_dt`)."""
     report = MarchReport()
-    h = policy.first()
+    h = policy.first() if dt_next is None else dt_next
     while ga.t < t_end * (1 - 1e-12):
         rejections = 0
         while True:
@@ -205,11 +208,12 @@ def march(ga, solver, t_end: float, policy, on_step=None, set_time=None) -> Marc
         ga.advance()
         report.steps += 1
         report.dts.append(h)
+        h_next = policy.accepted(h, err, result.iterations)
         if on_step is not None:
-            rebuilt = on_step(result, Step(h, err, rejections))
+            rebuilt = on_step(result, Step(h, err, rejections, h_next))
             if rebuilt is not None:   # the model was rebuilt (e.g. on a new mesh): go on with it
                 ga, solver = rebuilt
-        h = policy.accepted(h, err, result.iterations)
+        h = h_next
     return report
 
 

@@ -23,6 +23,8 @@ class MeshData:
     cell_tags: object
     facet_tags: object
     spec: object
+    #: this rank's part of the cell distribution (`build` with it rebuilds the same mesh)
+    partition: tuple
 
     @property
     def dim(self) -> int:
@@ -32,6 +34,9 @@ class MeshData:
 _BUILDERS = {TubeSpec: tube.build, ChannelSpec: turek_hron.build, LayerSpec: layer.build}
 
 
-def build(spec, comm) -> MeshData:
-    """The mesh of `spec` (built on rank 0 of `comm`, distributed) with its tags."""
-    return MeshData(*_BUILDERS[type(spec)](spec, comm), spec)
+def build(spec, comm, partition=None) -> MeshData:
+    """The mesh of `spec` (built on rank 0 of `comm`, distributed) with its tags; with the
+    `partition` of an earlier build of the same spec on as many ranks, the same mesh on every
+    rank (gmsh is deterministic, the parallel partitioners are not)."""
+    mesh, cell_tags, facet_tags, partition = _BUILDERS[type(spec)](spec, comm, partition)
+    return MeshData(mesh, cell_tags, facet_tags, spec, partition)

@@ -111,8 +111,11 @@ def background(fields: list[int]) -> None:
     f.setAsBackgroundMesh(lowest)
 
 
-def to_dolfinx(comm, gdim: int):
-    """The model meshed on ROOT → distributed (mesh, cell_tags, facet_tags)."""
-    mesh, cell_tags, facet_tags = compat.model_to_mesh(gmsh.model, comm, ROOT, gdim)
+def to_dolfinx(comm, gdim: int, partition=None):
+    """The model meshed on ROOT → distributed (mesh, cell_tags, facet_tags, partition); the
+    partition is this rank's part of the cell distribution (`compat.model_to_mesh`: given one
+    of an earlier call, the same mesh results on every rank)."""
+    mesh, cell_tags, facet_tags, partition = compat.model_to_mesh(gmsh.model, comm, ROOT, gdim,
+                                                                  partition)
     cell_tags.name, facet_tags.name = "cell_tags", "facet_tags"
-    return mesh, cell_tags, facet_tags
+    return mesh, cell_tags, facet_tags, partition

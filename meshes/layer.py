@@ -49,8 +49,9 @@ class LayerSpec:
         return len(self.box)
 
 
-def build(spec: LayerSpec, comm):
-    """Mesh the layer box on rank 0 and distribute it: (mesh, cell_tags, facet_tags)."""
+def build(spec: LayerSpec, comm, partition=None):
+    """Mesh the layer box on rank 0 and distribute it: (mesh, cell_tags, facet_tags,
+    partition)."""
     if spec.symmetric and spec.dim != 2:
         raise ValueError("a mirror-symmetric mesh is available in 2D only")
     with _gmsh.session("layer", comm) as root:
@@ -59,7 +60,7 @@ def build(spec: LayerSpec, comm):
             _sizes(spec)
             _gmsh.mesh_options(spec.dim)
             gmsh.model.mesh.generate(spec.dim)
-        return _gmsh.to_dolfinx(comm, spec.dim)
+        return _gmsh.to_dolfinx(comm, spec.dim, partition)
 
 
 def _geometry(spec: LayerSpec) -> None:

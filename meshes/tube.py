@@ -27,7 +27,7 @@ class TubeSpec:
     dim = 2
 
 
-def build(spec: TubeSpec, comm):
+def build(spec: TubeSpec, comm, partition=None):
     with _gmsh.session("tube", comm) as root:
         if root:
             gmsh.model.occ.addRectangle(0, 0, 0, spec.length, spec.radius)
@@ -45,4 +45,4 @@ def build(spec: TubeSpec, comm):
                                               spec.h_interface, spec.h_far, spec.transition)])
             _gmsh.mesh_options(2)
             gmsh.model.mesh.generate(2)
-        return _gmsh.to_dolfinx(comm, 2)
+        return _gmsh.to_dolfinx(comm, 2, partition)

@@ -44,7 +44,7 @@ class ChannelSpec:
         return (self.centre[0] + self.radius + self.flag_length, self.centre[1])
 
 
-def build(spec: ChannelSpec, comm):
+def build(spec: ChannelSpec, comm, partition=None):
     with _gmsh.session("turek_hron", comm) as root:
         if root:
             curves = _geometry(spec)
@@ -52,7 +52,7 @@ def build(spec: ChannelSpec, comm):
                                                        spec.band, spec.transition)])
             _gmsh.mesh_options(2)
             gmsh.model.mesh.generate(2)
-        return _gmsh.to_dolfinx(comm, 2)
+        return _gmsh.to_dolfinx(comm, 2, partition)
 
 
 def _on_circle(curve, centre, radius, tol) -> bool:

@@ -90,8 +90,7 @@ def test_a_relaxing_droplet_is_refined_along_its_way(theta):
             for a, b in zip(chain, chain[1:])]
     assert max(gaps) <= spec.band
     assert np.percentile(edges_along(md, final).max(axis=0), 95) < 1.2      # measured 1.07, 1.09
-    bare = meshes.MeshData(*meshes.layer.build(dataclasses.replace(spec, swept=()), MPI.COMM_SELF),
-                           spec)
+    bare = meshes.build(dataclasses.replace(spec, swept=()), MPI.COMM_SELF)
     assert np.percentile(edges_along(bare, final).max(axis=0), 95) > 1.4    # measured 1.78, 1.62
 
 

@@ -82,16 +82,9 @@ def transfer(problem: Problem, meshdata) -> Problem:
     rates by the chain rule."""
     new = Problem(problem.scene, meshdata, problem.dimless)
     ga, old = new.ga, problem.ga
-    ga.t, ga.rho_inf = old.t, old.rho_inf
-    for name in ("dt", "alpha_m", "alpha_f", "gamma"):
-        getattr(ga, name).value = getattr(old, name).value
-    if meshdata.mesh is problem.mesh:
-        ga.y_n.x.array[:], ga.ydot_n.x.array[:] = old.y_n.x.array, old.ydot_n.x.array
-        ga.history = [(y.copy(), h) for y, h in old.history]
-        for mine, theirs in zip(ga.tracked, old.tracked):
-            for a, b in zip(mine[1:], theirs[1:]):
-                a.x.array[:] = b.x.array
-    else:
+    same = meshdata.mesh is problem.mesh
+    ga.set_state(old.state(), fields=same)
+    if not same:
         _carry(new, problem, old.y_n, ga.y_n, state=True)
         _carry(new, problem, old.ydot_n, ga.ydot_n)
         # c inside the solid next to the wetted surface, interpolated, is not the pinned 0: the
@@ -101,8 +94,7 @@ def transfer(problem: Problem, meshdata) -> Problem:
         if "c" in new.fields:
             restore_mass(new, O.mass(problem))
         ga.history = [(_interpolated_state(new, problem, y), h) for y, h in old.history]
-    ga.restore()
-    if meshdata.mesh is not problem.mesh:
+        ga.restore()
         ga.reset_tracked(rates=True)
     return new
 

@@ -154,6 +154,11 @@ _CORE: dict[str, dict[str, Key]] = {
         "every": Key(int, 10, positive, "write fields every n accepted steps"),
         "fields": Key(bool, True, None, "write fields for ParaView"),
         "pictures": Key(bool, True, None, "draw pictures"),
+        "checkpoint_every": Key(int, 0, non_negative,
+                                "write a checkpoint every n accepted steps (0: by wall time "
+                                "only); one is always written at the end"),
+        "checkpoint_wall_s": Key(FLOAT, 1800.0, positive,
+                                 "write a checkpoint every this many seconds of wall time"),
     },
     "sweep": {
         "grid": Key(dict, {}, None, "key -> list of values; the figure scripts run the product"),

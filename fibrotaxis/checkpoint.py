@@ -1,0 +1,164 @@
+"""Exact checkpoints of a time-stepped run, and the restart from one (`fibrotaxis run --restart
+DIR`). Knows files and ranks, not physics: the run hands it its parts' states.
+
+A checkpoint holds everything the rest of the run depends on, so that a restarted run continues
+as the uninterrupted one would, to round-off: the integrator's state (y_n, ẏ_n, the error
+estimate's last states, the tracked J c and its rate, t, Δt), the step the controller chose
+next and the controller's own state, the recorder's rows, counters and budgets, the writers'
+counters, the remeshes so far, and the mesh's builder spec. The mesh is not stored but rebuilt
+from its spec: gmsh and the partitioner are deterministic for one spec, one version and one
+number of ranks, and a fingerprint of each rank's mesh checks that the rebuilt one is the same.
+A restart on another number of ranks is refused.
+
+Layout in the run's folder:
+
+    checkpoint-<step>/rank-<r>.npz   rank r's arrays
+    checkpoint-<step>/state.pkl      the rest (rank 0)
+    checkpoint.json                  names the last complete checkpoint
+
+Each file is written to a temporary name, synced and renamed; checkpoint.json is replaced only
+once every rank's files are in place, and the previous checkpoint is deleted only then. A kill
+at any moment therefore leaves checkpoint.json naming a complete checkpoint (or no file).
+"""
+
+from __future__ import annotations
+
+import datetime
+import hashlib
+import json
+import os
+import pickle
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from mpi4py import MPI
+
+from . import compat
+
+__all__ = ["POINTER", "CheckpointError", "Checkpoint", "Schedule", "write", "read", "fingerprint"]
+
+#: the file naming the last complete checkpoint
+POINTER = "checkpoint.json"
+
+
+class CheckpointError(RuntimeError):
+    """No usable checkpoint, or one this run cannot continue (said before any compute)."""
+
+
+@dataclass
+class Checkpoint:
+    """What `read` gives: the parts' states (as `write` took them) and this rank's arrays."""
+    state: dict
+    arrays: dict[str, np.ndarray]
+
+
+def fingerprint(mesh) -> str:
+    """A hash of this rank's part of the mesh (its node coordinates and cells)."""
+    h = hashlib.sha256(np.ascontiguousarray(mesh.geometry.x).tobytes())
+    h.update(np.ascontiguousarray(compat.geometry_cells(mesh)).tobytes())
+    return h.hexdigest()
+
+
+class Schedule:
+    """When to write: every `every` accepted steps (0: never by count) and every `wall_s`
+    seconds of wall time (None: never by time). Rank 0's clock decides for every rank."""
+
+    def __init__(self, every: int, wall_s: float | None, comm=MPI.COMM_WORLD):
+        self.every, self.wall_s, self.comm = every, wall_s, comm
+        self.last = time.perf_counter()
+
+    def due(self, steps: int) -> bool:
+        by_count = bool(self.every) and steps % self.every == 0
+        by_time = self.wall_s is not None and time.perf_counter() - self.last >= self.wall_s
+        return bool(self.comm.bcast(by_count or by_time, root=0))
+
+    def written(self) -> None:
+        self.last = time.perf_counter()
+
+
+def _replace(path: Path, write) -> None:
+    """Write `path` through `write(file)` to a temporary name, sync it, then rename it."""
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as f:
+        write(f)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def _sync_dir(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def write(out: Path, step: int, state: dict, arrays: dict[str, np.ndarray],
+          comm=MPI.COMM_WORLD) -> Path:
+    """Write a checkpoint of accepted step `step` (collective): this rank's `arrays`, rank 0's
+    `state`; then point checkpoint.json at it and delete the previous one."""
+    out = Path(out)
+    folder = None
+    if comm.rank == 0:
+        folder = out / f"checkpoint-{step}"
+        if folder == _pointed(out):   # the same step again (a restart with nothing to do)
+            folder = out / f"checkpoint-{step}-again"
+        if folder.exists():           # not pointed to: left by a run killed while writing it
+            shutil.rmtree(folder)
+        folder.mkdir()
+    folder = comm.bcast(folder, root=0)
+    _replace(folder / f"rank-{comm.rank}.npz", lambda f: np.savez(f, **arrays))
+    if comm.rank == 0:
+        _replace(folder / "state.pkl", lambda f: pickle.dump(
+            dict(state, ranks=comm.size), f, protocol=pickle.HIGHEST_PROTOCOL))
+    comm.barrier()
+    if comm.rank == 0:
+        _sync_dir(folder)
+        pointer = {"folder": folder.name, "step": step, "ranks": comm.size,
+                   "written": datetime.datetime.now(datetime.timezone.utc).isoformat(
+                       timespec="seconds")}
+        _replace(out / POINTER, lambda f: f.write((json.dumps(pointer, indent=1) + "\n").encode()))
+        _sync_dir(out)
+        for old in out.glob("checkpoint-*"):      # the previous one, and any left half-written
+            if old != folder and old.is_dir():
+                shutil.rmtree(old)
+    comm.barrier()
+    return folder
+
+
+def _pointed(out: Path) -> Path | None:
+    try:
+        return out / json.loads((out / POINTER).read_text())["folder"]
+    except (OSError, ValueError, KeyError):
+        return None
+
+
+def read(out: Path, comm=MPI.COMM_WORLD) -> Checkpoint:
+    """The last complete checkpoint of the run in `out`, for this rank (collective)."""
+    out = Path(out)
+    error = state = None
+    if comm.rank == 0:
+        folder = _pointed(out)
+        if folder is None:
+            error = f"no checkpoint in {out} ({POINTER} missing or unreadable)"
+        else:
+            try:
+                with open(folder / "state.pkl", "rb") as f:
+                    state = pickle.load(f)
+            except (OSError, pickle.UnpicklingError, EOFError) as err:
+                error = f"the checkpoint {folder} is unreadable: {err}"
+        if state is not None and state["ranks"] != comm.size:
+            error = (f"the checkpoint in {out} was written on {state['ranks']} MPI ranks; restart "
+                     f"it on as many (mpirun -n {state['ranks']}), not {comm.size}")
+    error, state = comm.bcast((error, state), root=0)
+    if error:
+        raise CheckpointError(error)
+    folder = _pointed(out) if comm.rank == 0 else None
+    folder = comm.bcast(folder, root=0)
+    with np.load(folder / f"rank-{comm.rank}.npz") as data:
+        arrays = {k: data[k] for k in data.files}
+    return Checkpoint(state, arrays)
