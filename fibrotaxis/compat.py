@@ -24,7 +24,7 @@ import dolfinx.plot  # noqa: E402
 
 __all__ = ["DOLFINX_VERSION", "model_to_mesh", "write_meshtags", "vtk_mesh", "jit_kwargs", "entity_coordinates",
            "function_space", "mixed_space", "quadrature_space", "interpolate_quadrature",
-           "petsc_vec", "eval_at_points", "geometry_cells"]
+           "petsc_vec", "eval_at_points", "geometry_cells", "banded_partition"]
 
 DOLFINX_VERSION: tuple[int, int] = tuple(int(x) for x in dolfinx.__version__.split(".")[:2])
 _OLD = DOLFINX_VERSION < (0, 7)
@@ -45,13 +45,14 @@ def model_to_mesh(model, comm, rank: int, gdim: int, partition=None):
     integrals over the fluid–solid interface see both sides on every rank. `partition`: this
     rank's part of the cell partition (the graph partitioner's destinations, (offsets, data)),
     as returned by an earlier call for the same model: replayed, it gives the same mesh on every
-    rank (the partitioners are not deterministic in parallel); recorded otherwise."""
+    rank; `banded_partition` otherwise, which gives it too (and which `partition` records, so
+    that a restart does not depend on it staying the same)."""
     recorded = {}
 
     def graph_partitioner(comm_, nparts, graph, ghosting):
         if partition is not None:
             return dolfinx.cpp.graph.AdjacencyList_int32(partition[1], partition[0])
-        destinations = dolfinx.cpp.graph.partitioner()(comm_, nparts, graph, ghosting)
+        destinations = banded_partition(graph, nparts, ghosting)
         recorded["partition"] = (destinations.offsets.copy(), destinations.array.copy())
         return destinations
 
@@ -68,6 +69,34 @@ def model_to_mesh(model, comm, rank: int, gdim: int, partition=None):
             graph_partitioner, dolfinx.mesh.GhostMode.shared_facet)
         out = _gmshio.model_to_mesh(model, comm, rank, gdim=gdim, partitioner=partitioner)[:3]
     return (*out, partition if partition is not None else recorded["partition"])
+
+
+def banded_partition(graph, nparts: int, ghosting: bool):
+    """A partition of a dual graph held whole by one rank (the others' empty) into `nparts`
+    parts that does not vary from run to run, unlike the graph partitioners here (SCOTCH's
+    result changes from one call to the next even with a fixed seed): the Gibbs–Poole–Stockmeyer
+    ordering cut into equal bands. Destinations per node: its owner, then (`ghosting`) the
+    owners of its neighbours, which ghost it."""
+    n, offsets, adj = graph.num_nodes, graph.offsets, graph.array
+    if n == 0:
+        return dolfinx.cpp.graph.AdjacencyList_int32(np.zeros(0, np.int32), np.zeros(1, np.int32))
+    if adj.size and adj.max() >= n:
+        raise RuntimeError("banded_partition needs the whole graph on one rank")
+    order = np.asarray(dolfinx.cpp.graph.reorder_gps(dolfinx.cpp.graph.AdjacencyList_int32(
+        adj.astype(np.int32), offsets.astype(np.int32))), dtype=np.int64)
+    owner = (order * nparts // n).astype(np.int32)
+    if not ghosting:
+        return dolfinx.cpp.graph.AdjacencyList_int32(owner, np.arange(n + 1, dtype=np.int32))
+    node = np.repeat(np.arange(n), np.diff(offsets))
+    other = owner[adj]
+    ghosts = np.unique(np.column_stack([node, other])[other != owner[node]], axis=0)
+    count = 1 + np.bincount(ghosts[:, 0], minlength=n)
+    out_offsets = np.concatenate([[0], np.cumsum(count)]).astype(np.int32)
+    data = np.empty(out_offsets[-1], dtype=np.int32)
+    data[out_offsets[:-1]] = owner
+    first = np.searchsorted(ghosts[:, 0], ghosts[:, 0])       # each node's first ghost row
+    data[out_offsets[ghosts[:, 0]] + 1 + np.arange(len(ghosts)) - first] = ghosts[:, 1]
+    return dolfinx.cpp.graph.AdjacencyList_int32(data, out_offsets)
 
 
 def write_meshtags(xdmf: dolfinx.io.XDMFFile, tags, mesh) -> None:

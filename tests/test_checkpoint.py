@@ -4,12 +4,12 @@ run's time series and summary, on 1 and on 2 MPI ranks; what a kill leaves is re
 half-written checkpoint leaves the previous one usable, and a restart on another number of
 ranks is refused with a clear message.
 
-Measured (coarse Fig. 3, eps = 40 um, tolerance 1e-2, remeshing, 0.004 s, 20 steps): on 1 rank
-the restarted run is bitwise the uninterrupted one; on 2 ranks the two differ by round-off,
-7e-15 relative in x_c, 4e-10 in the velocity column (a difference quotient of x_c over one
-step), as much as two uninterrupted 2-rank runs differ (parallel sums and MUMPS are not
-reproducible to the last bit). The tolerances below are 1e-10 relative on every value, the
-velocity's relative to x_c / Δt, the scale of what it is computed from.
+Measured (coarse Fig. 3, eps = 40 um, 2026-12-15): on 1 rank the restarted run is bitwise
+the uninterrupted one; on 2 ranks every printed digit of the time series agrees and the summary
+to 1e-14 relative (the mass drift, a difference of masses, to 1e-14 of the mass): round-off of
+the parallel sums. The tolerances below are 1e-10 relative on every value, the velocity's
+relative to x_c / Δt, the scale of what it is computed from, and 1e-12 absolute on the
+summary's relative quantities (drifts, budgets).
 """
 
 import csv

@@ -27,3 +27,19 @@ def test_distributed_mesh_keeps_its_tags(kind):
     for tag in np.unique(serial.facet_tags.values):
         assert comm.allreduce(int((owned == tag).sum()), op=MPI.SUM) == \
             int((serial.facet_tags.values == tag).sum())
+
+
+def test_the_partition_is_balanced_and_the_same_from_build_to_build():
+    """`compat.banded_partition`: the parts differ by at most one cell, every shared facet has
+    its other cell as a ghost (the interior-facet measures above), and a second build gives the
+    same mesh on every rank (SCOTCH's partition changed from one build to the next)."""
+    from fibrotaxis.checkpoint import fingerprint
+    comm = MPI.COMM_WORLD
+    _, first = build("fig3", comm)
+    _, second = build("fig3", comm)
+    tdim = first.dim
+    owned = comm.allgather(first.mesh.topology.index_map(tdim).size_local)
+    assert max(owned) - min(owned) <= 1
+    ghosts = first.mesh.topology.index_map(tdim).num_ghosts
+    assert 0 < ghosts < 0.1 * owned[comm.rank]                # a band's edge, not scattered cells
+    assert comm.allreduce(fingerprint(first.mesh) == fingerprint(second.mesh), op=MPI.LAND)
