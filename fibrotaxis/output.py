@@ -21,9 +21,14 @@ from mpi4py import MPI
 import fibrotaxis
 
 from . import compat
+from .scene import SceneError
 
-__all__ = ["say", "versions", "git_revision", "prepare", "write_summary", "record_restart",
+__all__ = ["OutputError", "say", "versions", "git_revision", "prepare", "write_summary", "record_restart",
            "write_mesh", "TimeSeriesWriter", "FieldWriter", "InterfaceWriter"]
+
+
+class OutputError(SceneError):
+    """The output folder cannot be written (said before any compute, like a scene error)."""
 
 
 def say(*args, comm=MPI.COMM_WORLD, **kwargs) -> None:
@@ -79,14 +84,19 @@ def prepare(out: str | Path, scene, dimensionless, comm=MPI.COMM_WORLD) -> Path:
     """Create `out` and write `scene.toml` (the scene as run) and `run.json` (versions, git
     revision, dimensionless numbers, command line, date)."""
     out = Path(out)
+    error = None
     if comm.rank == 0:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "scene.toml").write_text(tomli_w.dumps(scene.as_toml_dict()))
-        record = {"scene": scene.name, "command": sys.argv,
-                  "date": _now(),
-                  "versions": versions(), "dimensionless": dimensionless.as_dict()}
-        (out / "run.json").write_text(json.dumps(record, indent=2) + "\n")
-    comm.barrier()
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+            (out / "scene.toml").write_text(tomli_w.dumps(scene.as_toml_dict()))
+            record = {"scene": scene.name, "command": sys.argv, "date": _now(),
+                      "versions": versions(), "dimensionless": dimensionless.as_dict()}
+            (out / "run.json").write_text(json.dumps(record, indent=2) + "\n")
+        except OSError as err:
+            error = f"cannot write the output folder {out}: {err.strerror or err}"
+    error = comm.bcast(error, root=0)
+    if error:
+        raise OutputError(error)
     return out
 
 

@@ -11,6 +11,7 @@ from . import checkpoint, output, problem as P
 from .meshes import build as build_mesh
 from .parameters import dimensionless
 from .scene import load as load_scene
+from .guards import StateGuard
 from .record import recorder_for
 from .remesh import InterfaceFollower
 from .steady import continuation
@@ -92,6 +93,7 @@ class _Run:
         else:
             self.problem = _restored_problem(scene, comm, dimless, restart)
         self.solver = P.newton_solver(self.problem)
+        self.guard = StateGuard(self.problem)
         self.recorder = recorder_for(self.problem)
         if restart is not None:
             self.recorder.set_state(restart.state["recorder"])
@@ -131,6 +133,7 @@ class _Run:
         energy = self.recorder.energy_prev
         self.problem = self.follower.remesh(self.problem)
         self.solver = P.newton_solver(self.problem)
+        self.guard = StateGuard(self.problem)
         self.recorder.rebind(self.problem, energy)
         self.outputs.rebind(self.problem)
         event = self.follower.events[-1]
@@ -181,7 +184,7 @@ class _Run:
             return rebuilt
         try:
             march(problem.ga, self.solver, t_end, self.policy, on_step,
-                  lambda t: self.problem.set_time(t), self.dt_next)
+                  lambda t: self.problem.set_time(t), self.dt_next, lambda: self.guard())
         except StepFailure:
             self.write_checkpoint(unless_written=True)      # the last good state
             raise

@@ -26,8 +26,8 @@ The step is accepted when err ≤ tol, and the next one is chosen by a PI contro
 factor bounded to [1/5, 2] (and to ≤ 1 after a slow Newton solve). A rejected step is redone
 from the restored state at t_n with Δt · max(1/5, s (tol/err)^{1/q}).
 
-Either way a failed Newton solve is redone from the restored state at t_n with half the step; the
-march stops with `StepFailure` (the model keeping the last good state) when the step would fall
+Either way a failed Newton solve (or a converged one whose state a `guard` rejects) is redone
+from the restored state at t_n with half the step; the march stops with `StepFailure` (the model keeping the last good state) when the step would fall
 below its minimum.
 """
 
@@ -171,12 +171,14 @@ def step(ga, solver):
 
 
 def march(ga, solver, t_end: float, policy, on_step=None, set_time=None,
-          dt_next: float | None = None) -> MarchReport:
+          dt_next: float | None = None, guard=None) -> MarchReport:
     """Advance `ga` to t_end (dimensionless) with `policy` (FixedSteps or Adaptive), solving
     each step with `solver`; `set_time(t_{n+1})` before each attempt; `on_step(result, Step)`
     after every accepted step, which may return a new (integrator, solver) pair to go on with:
     the same model rebuilt at the same time and state, e.g. on another mesh. `dt_next`: the
-    first step to try (default the policy's first; a restart's is its `Step.next_dt`)."""
+    first step to try (default the policy's first; a restart's is its `Step.next_dt`).
+    `guard()`: None, or why a converged attempt's state is not admissible (an inverted cell, a
+    field out of range: `fibrotaxis.guards`); such an attempt is redone like a failed solve."""
     report = MarchReport()
     h = policy.first() if dt_next is None else dt_next
     while ga.t < t_end * (1 - 1e-12):
@@ -188,6 +190,11 @@ def march(ga, solver, t_end: float, policy, on_step=None, set_time=None,
                 set_time(ga.t + h)
             result = attempt(ga, solver)
             report.newton_iterations += result.iterations
+            if result.converged and guard is not None:
+                rejected = guard()
+                if rejected:
+                    result.converged, result.reason = False, rejected
+                    ga.restore()
             if result.converged:
                 err = policy.error(ga.local_error()) if policy.adaptive else math.nan
                 if not err > 1.0:              # accepted (nan: not tested)

@@ -54,6 +54,14 @@ def test_bad_scene_stops_before_any_output(tmp_path):
                                   "range: must be > 0")
 
 
+def test_an_unwritable_output_folder_stops_before_any_compute(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    out = run("run", "fig3", "--out", str(blocker / "run"), "--t-end", "1e-3")
+    assert out.returncode == 2 and "mesh:" not in out.stdout
+    assert out.stderr.strip().startswith(f"fibrotaxis: error: cannot write the output folder {blocker}")
+
+
 def test_a_run_on_a_mesh_where_the_contact_lines_pin_says_so_up_front():
     from fibrotaxis import cli
     assert "contact lines pin" in cli.contact_line_warning(scene.load("fig3"))      # h = eps/2
