@@ -2,7 +2,7 @@
 
     fibrotaxis scenes                              list the built-in scenes
     fibrotaxis params SCENE [--set k=v ...] [--json]
-    fibrotaxis mesh SCENE --out DIR [--set k=v ...] [--resolution coarse|medium|fine]
+    fibrotaxis mesh SCENE --out DIR [--set k=v ...] [--resolution coarse|medium|fine|finest]
     fibrotaxis run SCENE [--set k=v ...] [--out DIR] [--t-end SECONDS] [--resolution ...]
                    [--checkpoint-every N]
     fibrotaxis run --restart DIR [--t-end SECONDS]  continue a run from its last checkpoint
@@ -19,12 +19,12 @@ import sys
 
 from .scene import RESOLUTIONS, SceneError, builtin_names, load
 
-#: points per interface width at the contact lines below which they pin on a deformable wall
+#: interface widths per mesh size at the contact lines below which they pin on a deformable wall
 #: (measured: docs/results.md, "Convergence in ε"; the coarse preset eps/2 pins, eps/3 moves)
 PINNING_POINTS_PER_EPS = 3.0
-#: ... and below which the velocity is known not to be converged in h (Fig. 3 from eps/3 to
-#: eps/4.5: 21 -> 59 um/s at eps = 40 um, 77 -> 113 at 20 um; docs/results.md)
-UNCONVERGED_POINTS_PER_EPS = RESOLUTIONS["fine"]
+#: ... and below which the velocity is known not to be converged in h (Fig. 3 at eps = 40 um:
+#: 45, 59, 68 and 69 um/s at h = eps/3, eps/4.5, eps/6, eps/8; docs/results.md)
+UNCONVERGED_POINTS_PER_EPS = RESOLUTIONS["finest"]
 
 
 def _scene_args(p: argparse.ArgumentParser, optional: bool = False) -> None:
@@ -99,11 +99,11 @@ def contact_line_warning(scene) -> str | None:
     if h > eps / PINNING_POINTS_PER_EPS * (1 + 1e-12):
         return (f"warning: h = eps/{eps / h:.3g} at the interfaces: on a deformable wall the "
                 f"contact lines pin on meshes coarser than eps/{PINNING_POINTS_PER_EPS:g}, and "
-                "the droplet's velocity is wrong; use --resolution fine")
+                "the droplet's velocity is wrong; use --resolution finest")
     return (f"warning: h = eps/{eps / h:.3g} at the interfaces: the contact lines move, but the "
-            f"droplet's velocity is not converged in h (Fig. 3: +47 % from eps/3 to "
-            f"eps/{UNCONVERGED_POINTS_PER_EPS:g} at eps = 20 um); use --resolution fine, and "
-            "numerics.follow_interface = true to afford it")
+            f"droplet's velocity is not converged in h (Fig. 3 at eps = 40 um: -35 % at eps/3, "
+            f"-14 % at eps/4.5, -1.5 % at eps/{UNCONVERGED_POINTS_PER_EPS:g}, against eps/8); use "
+            "--resolution finest, and numerics.follow_interface = true to afford it")
 
 
 def cmd_run(args) -> int:

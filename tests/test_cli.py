@@ -67,5 +67,7 @@ def test_a_run_on_a_mesh_where_the_contact_lines_pin_says_so_up_front():
     assert "contact lines pin" in cli.contact_line_warning(scene.load("fig3"))      # h = eps/2
     assert "not converged" in cli.contact_line_warning(
         scene.load("fig3", {"numerics.resolution": "medium"}))                   # h = eps/3
-    assert cli.contact_line_warning(scene.load("fig3", {"numerics.resolution": "fine"})) is None
+    assert "-14 %" in cli.contact_line_warning(
+        scene.load("fig3", {"numerics.resolution": "fine"}))                     # h = eps/4.5
+    assert cli.contact_line_warning(scene.load("fig3", {"numerics.resolution": "finest"})) is None
     assert cli.contact_line_warning(scene.load("rigid_droplet")) is None            # rigid wall

@@ -158,6 +158,7 @@ def test_resolution_presets_set_h_at_the_interface():
          for r in scene.RESOLUTIONS}
     assert h["coarse"] == pytest.approx(10e-6) and h["medium"] == pytest.approx(20e-6 / 3)
     assert h["coarse"] / h["medium"] == pytest.approx(1.5) == h["medium"] / h["fine"]
+    assert h["fine"] / h["finest"] == pytest.approx(4 / 3)
 
 
 def test_the_scene_docs_are_current():
