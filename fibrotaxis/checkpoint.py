@@ -38,7 +38,8 @@ from mpi4py import MPI
 
 from . import compat
 
-__all__ = ["POINTER", "CheckpointError", "Checkpoint", "Schedule", "write", "read", "fingerprint"]
+__all__ = ["POINTER", "CheckpointError", "Checkpoint", "Schedule", "write", "read", "fingerprint",
+           "split", "join"]
 
 #: the file naming the last complete checkpoint
 POINTER = "checkpoint.json"
@@ -53,6 +54,26 @@ class Checkpoint:
     """What `read` gives: the parts' states (as `write` took them) and this rank's arrays."""
     state: dict
     arrays: dict[str, np.ndarray]
+
+
+def split(integrator: dict) -> tuple[dict, dict[str, np.ndarray]]:
+    """An integrator's `state()` → (its scalars, its arrays by name) for the files."""
+    scalars = {k: v for k, v in integrator.items() if k not in ("y_n", "ydot_n", "tracked")}
+    scalars["history"] = [h for _, h in integrator["history"]]
+    arrays = {"y_n": integrator["y_n"], "ydot_n": integrator["ydot_n"]}
+    arrays.update({f"history_{k}": y for k, (y, _) in enumerate(integrator["history"])})
+    for k, (q, qdot) in enumerate(integrator["tracked"]):
+        arrays[f"tracked_{k}"], arrays[f"tracked_rate_{k}"] = q, qdot
+    return scalars, arrays
+
+
+def join(scalars: dict, arrays: dict[str, np.ndarray]) -> dict:
+    """The inverse of `split`: an integrator's state from the files."""
+    n_tracked = sum(1 for name in arrays if name.startswith("tracked_rate_"))
+    return dict(scalars, y_n=arrays["y_n"], ydot_n=arrays["ydot_n"],
+                history=[(arrays[f"history_{k}"], h) for k, h in enumerate(scalars["history"])],
+                tracked=[(arrays[f"tracked_{k}"], arrays[f"tracked_rate_{k}"])
+                         for k in range(n_tracked)])
 
 
 def fingerprint(mesh) -> str:

@@ -8,12 +8,12 @@ from pathlib import Path
 from mpi4py import MPI
 
 from . import checkpoint, output, problem as P
+from .guards import StateGuard
 from .meshes import build as build_mesh
 from .parameters import dimensionless
-from .scene import load as load_scene
-from .guards import StateGuard
 from .record import recorder_for
 from .remesh import InterfaceFollower
+from .scene import load as load_scene
 from .steady import continuation
 from .stepping import Step, StepFailure, march
 
@@ -147,16 +147,9 @@ class _Run:
         `unless_written`, not if that step's is the last written."""
         if unless_written and self.checkpointed == self.recorder.steps:
             return
-        ga_state = self.problem.ga.state()
-        offsets, cells = self.problem.meshdata.partition
-        arrays = {"y_n": ga_state.pop("y_n"), "ydot_n": ga_state.pop("ydot_n"),
-                  "partition_offsets": offsets, "partition_cells": cells}
-        for k, (y, _) in enumerate(ga_state["history"]):
-            arrays[f"history_{k}"] = y
-        for k, (q, qdot) in enumerate(ga_state.pop("tracked")):
-            arrays[f"tracked_{k}"], arrays[f"tracked_rate_{k}"] = q, qdot
-        ga_state["history"] = [h for _, h in ga_state["history"]]
-        state = {"integrator": ga_state, "policy": dict(vars(self.policy)),
+        integrator, arrays = checkpoint.split(self.problem.ga.state())
+        arrays["partition_offsets"], arrays["partition_cells"] = self.problem.meshdata.partition
+        state = {"integrator": integrator, "policy": dict(vars(self.policy)),
                  "dt_next": self.dt_next, "t_end": self.t_end,
                  "recorder": self.recorder.state(), "outputs": self.outputs.state(),
                  "remeshes": list(self.follower.events) if self.follower else [],
@@ -205,12 +198,7 @@ def _restored_problem(scene, comm, dimless, restart):
         raise checkpoint.CheckpointError(
             "the mesh rebuilt from the checkpoint's spec and partition differs from the one it "
             "was written on (another gmsh or dolfinx version?): it cannot be continued here")
-    ga_state = dict(state["integrator"], y_n=arrays["y_n"], ydot_n=arrays["ydot_n"])
-    ga_state["history"] = [(arrays[f"history_{k}"], h)
-                           for k, h in enumerate(state["integrator"]["history"])]
-    ga_state["tracked"] = [(arrays[f"tracked_{k}"], arrays[f"tracked_rate_{k}"])
-                           for k in range(len(problem.ga.tracked))]
-    problem.ga.set_state(ga_state)
+    problem.ga.set_state(checkpoint.join(state["integrator"], arrays))
     return problem
 
 
@@ -226,7 +214,7 @@ def run_scene(scene, out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True) -> d
 def resume(out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True) -> dict:
     """Continue the run in `out` from its last checkpoint, to `t_end_s` (default: the end time
     it was started with), writing on into the same folder; returns the summary. The result is
-    the uninterrupted run's (docs/outputs.md, "Checkpoints")."""
+    the uninterrupted run's (docs/outputs.md, "Checkpoints and restart")."""
     out = Path(out)
     restart = checkpoint.read(out, comm)
     scene = load_scene(out / "scene.toml")
