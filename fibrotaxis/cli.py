@@ -22,10 +22,12 @@ from .scene import RESOLUTIONS, SceneError, builtin_names, load
 #: interface widths per mesh size at the contact lines below which they pin on a deformable wall
 #: (measured: docs/results.md, "Convergence in ε"; the coarse preset eps/2 pins, eps/3 moves)
 PINNING_POINTS_PER_EPS = 3.0
-#: ... and below which the velocity is known not to be converged in h (Fig. 3 at eps = 40 um:
-#: 45, 59, 68 and 69 um/s at h = eps/3, eps/4.5, eps/6, eps/8; docs/results.md)
-UNCONVERGED_POINTS_PER_EPS = RESOLUTIONS["finest"]
-
+#: the velocity of a droplet on a soft layer converges in h where h <= eps / this and h <= the
+#: Cahn-Hilliard diffusion length sqrt(M eta1) times DIFFUSION_LENGTHS_PER_H (Fig. 3: -0.7 % at
+#: eps = 20 um, h = eps/4.5 = 0.83 of it; -1.5 % at 40 um, eps/6 = 1.26 of it; -14 % at eps/4.5 =
+#: 1.68 of it; -32 % at 20 um, eps/3; docs/results.md, "Convergence in h")
+CONVERGED_POINTS_PER_EPS = RESOLUTIONS["fine"]
+DIFFUSION_LENGTHS_PER_H = 1.3
 
 def _scene_args(p: argparse.ArgumentParser, optional: bool = False) -> None:
     p.add_argument("scene", help="built-in scene name or path to a TOML file",
@@ -88,22 +90,32 @@ def cmd_mesh(args) -> int:
     return 0
 
 
+def converged_h(scene) -> float:
+    """The largest h at the interfaces [m] at which a droplet's velocity on a soft layer is
+    converged (to ~1.5 %, as measured for Fig. 3)."""
+    num = scene["numerics"]
+    diffusion = (num["M"] * scene["fluid"]["eta1"]) ** 0.5
+    return min(num["eps"] / CONVERGED_POINTS_PER_EPS, DIFFUSION_LENGTHS_PER_H * diffusion)
+
+
 def contact_line_warning(scene) -> str | None:
     """A warning, said before any compute, when a droplet on a deformable wall is meshed coarser
-    than the contact lines need to move (they pin: docs/results.md)."""
+    than its contact lines need: to move at all (they pin), and for a converged velocity."""
     if not (scene.uses("solid") and scene.uses("wetting")):
         return None
-    eps, h = scene["numerics"]["eps"], scene.mesh_sizes()["h_interface"]
-    if h <= eps / UNCONVERGED_POINTS_PER_EPS * (1 + 1e-12):
+    eps, h, good = scene["numerics"]["eps"], scene.mesh_sizes()["h_interface"], converged_h(scene)
+    if h <= good * (1 + 1e-12):
         return None
+    fix = f"set numerics.h_interface = {good:.3g} (and numerics.follow_interface = true)"
     if h > eps / PINNING_POINTS_PER_EPS * (1 + 1e-12):
         return (f"warning: h = eps/{eps / h:.3g} at the interfaces: on a deformable wall the "
                 f"contact lines pin on meshes coarser than eps/{PINNING_POINTS_PER_EPS:g}, and "
-                "the droplet's velocity is wrong; use --resolution finest")
-    return (f"warning: h = eps/{eps / h:.3g} at the interfaces: the contact lines move, but the "
-            f"droplet's velocity is not converged in h (Fig. 3 at eps = 40 um: -35 % at eps/3, "
-            f"-14 % at eps/4.5, -1.5 % at eps/{UNCONVERGED_POINTS_PER_EPS:g}, against eps/8); use "
-            "--resolution finest, and numerics.follow_interface = true to afford it")
+                f"the droplet's velocity is wrong; {fix}")
+    return (f"warning: h = {h * 1e6:.3g} um = eps/{eps / h:.3g} at the interfaces: the contact "
+            f"lines move, but the droplet's velocity converges only for h <= eps/"
+            f"{CONVERGED_POINTS_PER_EPS:g} and <= {DIFFUSION_LENGTHS_PER_H:g} sqrt(M eta1), here "
+            f"{good * 1e6:.3g} um (Fig. 3: -32 % at eps/3, eps = 20 um; -14 % at eps/4.5, "
+            f"eps = 40 um); {fix}")
 
 
 def cmd_run(args) -> int:

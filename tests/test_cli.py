@@ -63,11 +63,16 @@ def test_an_unwritable_output_folder_stops_before_any_compute(tmp_path):
 
 
 def test_a_run_on_a_mesh_where_the_contact_lines_pin_says_so_up_front():
+    """The warning's bound is min(eps/4.5, 1.3 sqrt(M eta1)): at the paper's eps = 20 um the
+    fine preset (4.4 um) is converged, at eps = 40 um only finest (6.7 um; sqrt(M eta1) =
+    5.3 um) is."""
     from fibrotaxis import cli
-    assert "contact lines pin" in cli.contact_line_warning(scene.load("fig3"))      # h = eps/2
-    assert "not converged" in cli.contact_line_warning(
-        scene.load("fig3", {"numerics.resolution": "medium"}))                   # h = eps/3
-    assert "-14 %" in cli.contact_line_warning(
-        scene.load("fig3", {"numerics.resolution": "fine"}))                     # h = eps/4.5
-    assert cli.contact_line_warning(scene.load("fig3", {"numerics.resolution": "finest"})) is None
+    at = lambda **k: cli.contact_line_warning(scene.load("fig3", k))           # noqa: E731
+    assert "contact lines pin" in at()                                          # h = eps/2
+    assert "-32 %" in at(**{"numerics.resolution": "medium"})                   # eps/3
+    assert at(**{"numerics.resolution": "fine"}) is None                        # 4.4 um
+    eps40 = {"numerics.eps": 40e-6}
+    assert "converges only for h <= eps/4.5 and <= 1.3 sqrt(M eta1), here 6.91 um" in \
+        at(**eps40, **{"numerics.resolution": "fine"})                          # 8.9 um
+    assert at(**eps40, **{"numerics.resolution": "finest"}) is None             # 6.7 um
     assert cli.contact_line_warning(scene.load("rigid_droplet")) is None            # rigid wall
