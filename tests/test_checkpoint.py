@@ -9,7 +9,8 @@ the uninterrupted one; on 2 ranks every printed digit of the time series agrees 
 to 1e-14 relative (the mass drift, a difference of masses, to 1e-14 of the mass): round-off of
 the parallel sums. The tolerances below are 1e-10 relative on every value, the velocity's
 relative to x_c / Δt, the scale of what it is computed from, and 1e-12 absolute on the
-summary's relative quantities (drifts, budgets).
+summary's relative quantities (drifts, budgets); on 2 ranks the apparent angles, a step
+function of the state (ANGLES below), to 0.01 deg.
 """
 
 import csv
@@ -43,6 +44,10 @@ CASES = {
 RTOL = 1e-10
 #: summary values that are differences of O(1) numbers (drifts, budgets): round-off in absolute
 ATOL_RELATIVE_QUANTITIES = 1e-12
+#: the apparent angles fit a circle to the contour points above a height threshold
+#: (diagnostics.apparent_angles), a step function of the state: a point that round-off moves
+#: across it moves the angle by ~0.004 deg (measured once, 2 ranks, dolfinx 0.9)
+ANGLES, ANGLE_ATOL_PARALLEL = ("alpha_L_deg", "alpha_R_deg"), 0.01
 #: parts of the summary that are not results
 NOT_RESULTS = {"wall_s", "versions"}
 
@@ -94,7 +99,7 @@ def _rows(out):
         return list(csv.DictReader(f))
 
 
-def _assert_same_rows(ref, got):
+def _assert_same_rows(ref, got, ranks):
     assert len(got) == len(ref)
     for a, b in zip(ref, got):
         for key in a:
@@ -102,7 +107,8 @@ def _assert_same_rows(ref, got):
                 continue
             x, y = float(a[key]), float(b[key])
             scale = abs(float(a["x_c_um"])) / float(a["dt_s"]) if key == "v_um_per_s" else abs(x)
-            assert (np.isnan(x) and np.isnan(y)) or abs(x - y) <= RTOL * scale, (key, x, y)
+            atol = ANGLE_ATOL_PARALLEL if key in ANGLES and ranks > 1 else 0.0
+            assert (np.isnan(x) and np.isnan(y)) or abs(x - y) <= RTOL * scale + atol, (key, x, y)
 
 
 def _assert_same_summary(ref, got, path=""):
@@ -135,7 +141,7 @@ def test_a_killed_run_restarts_exactly(tmp_path, case, ranks):
     # what the kill left is readable: the rows up to the checkpoint at least, no summary yet
     assert len(_rows(killed)) >= step and not (killed / "summary.json").exists()
     _run(ranks, "run", "--restart", str(killed))
-    _assert_same_rows(_rows(tmp_path / "ref"), _rows(killed))
+    _assert_same_rows(_rows(tmp_path / "ref"), _rows(killed), ranks)
     _assert_same_summary(ref, json.loads((killed / "summary.json").read_text()))
     run_json = json.loads((killed / "run.json").read_text())
     assert [r["step"] for r in run_json["restarts"]] == [step]
