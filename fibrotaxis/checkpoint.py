@@ -37,6 +37,7 @@ import numpy as np
 from mpi4py import MPI
 
 from . import compat
+from .output import replace_file
 
 __all__ = ["POINTER", "CheckpointError", "Checkpoint", "Schedule", "write", "read", "fingerprint",
            "split", "join"]
@@ -100,16 +101,6 @@ class Schedule:
         self.last = time.perf_counter()
 
 
-def _replace(path: Path, write) -> None:
-    """Write `path` through `write(file)` to a temporary name, sync it, then rename it."""
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as f:
-        write(f)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
 def _sync_dir(path: Path) -> None:
     fd = os.open(path, os.O_RDONLY)
     try:
@@ -132,9 +123,9 @@ def write(out: Path, step: int, state: dict, arrays: dict[str, np.ndarray],
             shutil.rmtree(folder)
         folder.mkdir()
     folder = comm.bcast(folder, root=0)
-    _replace(folder / f"rank-{comm.rank}.npz", lambda f: np.savez(f, **arrays))
+    replace_file(folder / f"rank-{comm.rank}.npz", lambda f: np.savez(f, **arrays))
     if comm.rank == 0:
-        _replace(folder / "state.pkl", lambda f: pickle.dump(
+        replace_file(folder / "state.pkl", lambda f: pickle.dump(
             dict(state, ranks=comm.size), f, protocol=pickle.HIGHEST_PROTOCOL))
     comm.barrier()
     if comm.rank == 0:
@@ -142,7 +133,7 @@ def write(out: Path, step: int, state: dict, arrays: dict[str, np.ndarray],
         pointer = {"folder": folder.name, "step": step, "ranks": comm.size,
                    "written": datetime.datetime.now(datetime.timezone.utc).isoformat(
                        timespec="seconds")}
-        _replace(out / POINTER, lambda f: f.write((json.dumps(pointer, indent=1) + "\n").encode()))
+        replace_file(out / POINTER, lambda f: f.write((json.dumps(pointer, indent=1) + "\n").encode()))
         _sync_dir(out)
         for old in out.glob("checkpoint-*"):      # the previous one, and any left half-written
             if old != folder and old.is_dir():

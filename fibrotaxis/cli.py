@@ -29,6 +29,7 @@ PINNING_POINTS_PER_EPS = 3.0
 CONVERGED_POINTS_PER_EPS = RESOLUTIONS["fine"]
 DIFFUSION_LENGTHS_PER_H = 1.3
 
+
 def _scene_args(p: argparse.ArgumentParser, optional: bool = False) -> None:
     p.add_argument("scene", help="built-in scene name or path to a TOML file",
                    **({"nargs": "?"} if optional else {}))

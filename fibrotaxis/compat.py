@@ -24,7 +24,7 @@ import dolfinx.plot  # noqa: E402
 
 __all__ = ["DOLFINX_VERSION", "model_to_mesh", "write_meshtags", "vtk_mesh", "jit_kwargs", "entity_coordinates",
            "function_space", "mixed_space", "quadrature_space", "interpolate_quadrature",
-           "petsc_vec", "eval_at_points", "geometry_cells", "banded_partition"]
+           "petsc_vec", "eval_at_points", "geometry_cells", "banded_partition", "expression"]
 
 DOLFINX_VERSION: tuple[int, int] = tuple(int(x) for x in dolfinx.__version__.split(".")[:2])
 _OLD = DOLFINX_VERSION < (0, 7)
@@ -184,10 +184,16 @@ def element_degree(V) -> int:
     return e.degree() if _OLD else e.embedded_superdegree
 
 
+def expression(expr, V):
+    """The UFL expression `expr` compiled at the interpolation points of V (for repeated
+    `Function.interpolate` without compiling again)."""
+    points = V.element.interpolation_points
+    return dolfinx.fem.Expression(expr, points() if callable(points) else points)
+
+
 def interpolate_expression(f, expr) -> None:
     """f ← interpolant of the UFL expression `expr` at f's interpolation points."""
-    points = f.function_space.element.interpolation_points
-    f.interpolate(dolfinx.fem.Expression(expr, points() if callable(points) else points))
+    f.interpolate(expression(expr, f.function_space))
 
 
 def interpolate_quadrature(q, expr) -> None:

@@ -42,7 +42,8 @@ class StateGuard:
             mesh = problem.mesh
             degree = mesh.topology.dim * (compat.element_degree(Vu) - 1)
             self.J = fem.Function(compat.function_space(mesh, "DG", degree))
-            self.J_expr = ufl.det(deformation_gradient(self.u))
+            self.J_expr = compat.expression(ufl.det(deformation_gradient(self.u)),
+                                            self.J.function_space)
             n_cells = mesh.topology.index_map(mesh.topology.dim).size_local
             # DG dofs are numbered cell by cell
             self.cell_of = np.repeat(np.arange(n_cells),
@@ -72,7 +73,7 @@ class StateGuard:
 
     def _det_F(self, y) -> str | None:
         self.u.x.array[:] = y[self.u_dofs]
-        compat.interpolate_expression(self.J, self.J_expr)
+        self.J.interpolate(self.J_expr)
         J = self.J.x.array[: self.n_J]
         k = int(np.argmin(J)) if len(J) else -1
         local = (J[k], self.comm.rank, k) if k >= 0 else (np.inf, self.comm.rank, -1)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import datetime
 import json
+import os
 import platform
 import subprocess
 import sys
@@ -23,8 +24,9 @@ import fibrotaxis
 from . import compat
 from .scene import SceneError
 
-__all__ = ["OutputError", "say", "versions", "git_revision", "prepare", "write_summary", "record_restart",
-           "write_mesh", "TimeSeriesWriter", "FieldWriter", "InterfaceWriter"]
+__all__ = ["OutputError", "say", "versions", "git_revision", "prepare", "write_summary",
+           "record_restart", "replace_file", "write_mesh", "TimeSeriesWriter", "FieldWriter",
+           "InterfaceWriter"]
 
 
 class OutputError(SceneError):
@@ -117,10 +119,19 @@ def write_summary(out: Path, summary: dict, comm=MPI.COMM_WORLD) -> None:
         _write_text(out / "summary.json", json.dumps(summary, indent=2, default=_jsonable) + "\n")
 
 
-def _write_text(path: Path, text: str) -> None:
+def replace_file(path: Path, write) -> None:
+    """Write `path` through `write(binary file)` under a temporary name, sync it, rename it: a
+    kill at any moment leaves the old file or the new one, whole."""
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
+    with open(tmp, "wb") as f:
+        write(f)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def _write_text(path: Path, text: str) -> None:
+    replace_file(path, lambda f: f.write(text.encode()))
 
 
 def _now() -> str:

@@ -27,8 +27,8 @@ factor bounded to [1/5, 2] (and to ≤ 1 after a slow Newton solve). A rejected 
 from the restored state at t_n with Δt · max(1/5, s (tol/err)^{1/q}).
 
 Either way a failed Newton solve (or a converged one whose state a `guard` rejects) is redone
-from the restored state at t_n with half the step; the march stops with `StepFailure` (the model keeping the last good state) when the step would fall
-below its minimum.
+from the restored state at t_n with half the step; the march stops with `StepFailure` (the
+model keeping the last good state) when the step would fall below its minimum.
 """
 
 from __future__ import annotations

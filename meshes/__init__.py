@@ -37,6 +37,7 @@ _BUILDERS = {TubeSpec: tube.build, ChannelSpec: turek_hron.build, LayerSpec: lay
 def build(spec, comm, partition=None) -> MeshData:
     """The mesh of `spec` (built on rank 0 of `comm`, distributed) with its tags; with the
     `partition` of an earlier build of the same spec on as many ranks, the same mesh on every
-    rank (gmsh is deterministic, the parallel partitioners are not)."""
+    rank (gmsh is deterministic; the recorded partition makes a rebuild independent of the
+    partitioner)."""
     mesh, cell_tags, facet_tags, partition = _BUILDERS[type(spec)](spec, comm, partition)
     return MeshData(mesh, cell_tags, facet_tags, spec, partition)
