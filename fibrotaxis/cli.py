@@ -6,6 +6,7 @@
     fibrotaxis run SCENE [--set k=v ...] [--out DIR] [--t-end SECONDS] [--resolution ...]
                    [--checkpoint-every N]
     fibrotaxis run --restart DIR [--t-end SECONDS]  continue a run from its last checkpoint
+    fibrotaxis plot DIR [DIR ...]                  redraw a run's pictures from its files
 
 SCENE is a built-in name or a path to a TOML file. A scene that cannot be run is reported in one
 line on stderr with exit status 2, before any compute.
@@ -176,6 +177,17 @@ def _report(scene, summary: dict, out) -> int:
     return 0 if summary["status"] == "completed" else 1
 
 
+def cmd_plot(args) -> int:
+    from .figures import plot_run
+    for folder in args.folders:
+        try:
+            drawn = plot_run(folder)
+        except FileNotFoundError as err:
+            raise SceneError(str(err)) from None
+        print(f"{folder}: " + (", ".join(p.name for p in drawn) or "nothing to draw (no steps)"))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="fibrotaxis", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -198,6 +210,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--restart", metavar="DIR",
                    help="continue the run in DIR from its last checkpoint, writing into DIR")
     p.set_defaults(func=cmd_run)
+    p = sub.add_parser("plot", help="redraw the pictures of run folders from their files "
+                       "(no dolfinx needed): history.png, droplet.png")
+    p.add_argument("folders", nargs="+", metavar="DIR", help="run output folder")
+    p.set_defaults(func=cmd_plot)
     return parser
 
 

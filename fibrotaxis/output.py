@@ -26,7 +26,7 @@ from .scene import SceneError
 
 __all__ = ["OutputError", "say", "versions", "git_revision", "prepare", "write_summary",
            "record_restart", "replace_file", "write_mesh", "TimeSeriesWriter", "FieldWriter",
-           "InterfaceWriter"]
+           "ProfileWriter"]
 
 
 class OutputError(SceneError):
@@ -209,23 +209,25 @@ class FieldWriter:
         self.xdmf.close()
 
 
-class InterfaceWriter:
-    """interface.csv: the solid surface (reference x, deformed x, y, u_y) at the field-output
-    times, in µm (rank 0 writes at the end)."""
+class ProfileWriter:
+    """A CSV of point sets at the field-output times, lengths in µm (rank 0 writes at the end):
+    interface.csv, the solid surface (reference x, deformed x, y, u_y); droplet.csv, the
+    droplet's c = 1/2 line (deformed x, y; unordered points)."""
 
-    def __init__(self, path: Path, length_um: float, comm=MPI.COMM_WORLD):
-        self.path, self.L_um, self.rank0 = path, length_um, comm.rank == 0
+    def __init__(self, path: Path, columns: list[str], length_um: float, comm=MPI.COMM_WORLD):
+        self.path, self.columns, self.L_um, self.rank0 = path, columns, length_um, comm.rank == 0
         self.profiles = []
 
-    def add(self, t_s: float, profile: np.ndarray) -> None:
-        self.profiles.append((t_s, profile))
+    def add(self, t_s: float, points: np.ndarray) -> None:
+        """`points`: one row per point, lengths in R."""
+        self.profiles.append((t_s, points))
 
     def close(self) -> None:
         if not self.rank0:
             return
         with open(self.path, "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["t_s", "X_um", "x_um", "y_um", "uy_um"])
-            for t, prof in self.profiles:
-                for row in prof:
+            w.writerow(["t_s"] + [f"{name}_um" for name in self.columns])
+            for t, points in self.profiles:
+                for row in points:
                     w.writerow([f"{t:.8g}"] + [f"{v * self.L_um:.8g}" for v in row])

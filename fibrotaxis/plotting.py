@@ -10,8 +10,7 @@ import numpy as np
 from . import compat  # first: loads VTK before dolfinx (see compat)
 from fibrotaxis.meshes import tags as T
 
-__all__ = ["mesh_picture", "final_state_picture", "history_plots", "interface_plot",
-           "channel_history_plot", "run_pictures"]
+__all__ = ["mesh_picture", "final_state_picture", "run_pictures"]
 
 # headless: render through EGL (Mesa), never an X server (see the README's set-up notes)
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
@@ -130,80 +129,12 @@ def final_state_picture(problem, path, magnify: float = MAGNIFY, fibers=()) -> P
     return path
 
 
-def history_plots(rows, columns, path) -> Path:
-    """Velocity, apparent angles and triple-point displacements against time (matplotlib)."""
-    import matplotlib.pyplot as plt
-    data = {name: np.array([r[name] for r in rows]) for name in columns}
-    t = data["t_s"]
-    fig, ax = plt.subplots(3, 1, figsize=(6, 8), sharex=True)
-    ax[0].plot(t[1:], data["v_um_per_s"][1:])
-    ax[0].set_ylabel("droplet velocity [um/s]")
-    settled = data["v_um_per_s"][t > 0.1 * t[-1]]  # the start-up transient would flatten the rest
-    if settled.size > 2:
-        lo, hi = np.percentile(settled, [1, 99])
-        pad = 0.2 * (hi - lo) + 1e-9
-        ax[0].set_ylim(lo - pad, hi + pad)
-    ax[1].plot(t, data["alpha_L_deg"], label="alpha_L")
-    ax[1].plot(t, data["alpha_R_deg"], label="alpha_R")
-    ax[1].set_ylabel("apparent angle [deg]")
-    ax[1].legend()
-    ax[2].plot(t, data["uy_L_um"], label="left triple point")
-    ax[2].plot(t, data["uy_R_um"], label="right triple point")
-    ax[2].set_ylabel("u_y [um]")
-    ax[2].set_xlabel("t [s]")
-    ax[2].legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return Path(path)
-
-
-def channel_history_plot(rows, columns, path, against: str = "t_s") -> Path:
-    """The Turek–Hron channel: tip displacement and forces against time or the load."""
-    import matplotlib.pyplot as plt
-    data = {name: np.array([r[name] for r in rows]) for name in columns}
-    x = data[against]
-    fig, ax = plt.subplots(3, 1, figsize=(6, 8), sharex=True)
-    for i, (names, label) in enumerate(((["ux_A_m", "uy_A_m"], "tip displacement [m]"),
-                                        (["drag_N_per_m"], "drag [N/m]"),
-                                        (["lift_N_per_m"], "lift [N/m]"))):
-        for name in names:
-            ax[i].plot(x, data[name], marker="." if len(x) < 20 else None, label=name)
-        ax[i].set_ylabel(label)
-    ax[0].legend()
-    ax[2].set_xlabel("t [s]" if against == "t_s" else "load fraction")
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return Path(path)
-
-
-def interface_plot(profiles, path, length_um: float) -> Path:
-    """u_y along the solid surface at two times (middle and end of the run), as Figs. 3C, 4B."""
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6, 3.5))
-    picks = sorted({len(profiles) // 2, len(profiles) - 1}) if profiles else []
-    for i in picks:
-        t, prof = profiles[i]
-        ax.plot(prof[:, 1] * length_um, prof[:, 3] * length_um, label=f"t = {t:.3g} s")
-    ax.set_xlabel("x [um]")
-    ax.set_ylabel("u_y [um]")
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return Path(path)
-
-
-def run_pictures(problem, recorder, interface, out: Path) -> None:
-    """The pictures of a run's output folder (rank 0; final.png in serial only)."""
-    out = Path(out)
-    if problem.scene["geometry"]["kind"] == "turek_hron":
-        channel_history_plot(recorder.rows, recorder.columns, out / "history.png",
-                             against="load" if problem.steady else "t_s")
-        return
-    history_plots(recorder.rows, recorder.columns, out / "history.png")
-    interface_plot(interface.profiles, out / "interface.png", recorder.d.length * 1e6)
-    if problem.mesh.comm.size == 1:
-        final_state_picture(problem, out / "final.png",
+def run_pictures(problem, out: Path) -> None:
+    """The pictures of a run's output folder (rank 0): those drawn from its files
+    (`figures.plot_run`, as `fibrotaxis plot` redraws them), and for a droplet run in serial
+    final.png from the state itself."""
+    from .figures import plot_run
+    plot_run(out)
+    if problem.scene["geometry"]["kind"] != "turek_hron" and problem.mesh.comm.size == 1:
+        final_state_picture(problem, Path(out) / "final.png",
                             fibers=[f.direction for f in problem.dimless.fibers])

@@ -139,14 +139,18 @@ class DropletRecorder(_Recorder):
         X, x, uy = profile[:, 0], profile[:, 1], profile[:, 3]
         return (np.interp(XL, X, x), np.interp(XR, X, x), np.interp(XL, X, uy), np.interp(XR, X, uy))
 
-    def angles(self, profile, triple) -> tuple[float, float]:
+    def outline(self) -> np.ndarray:
+        """The droplet's c = 1/2 line in the current (deformed) configuration: unordered points,
+        lengths in R (gathered on every rank)."""
         disp = None
         if self.deformable:
             disp = fem.Function(self.P1v)
             disp.interpolate(self.problem.field("u"))
-        points = D.level_set_points(self.problem.field("c"), 0.5, disp)
+        return D.level_set_points(self.problem.field("c"), 0.5, disp)
+
+    def angles(self, profile, triple) -> tuple[float, float]:
         try:
-            aL, aR, _, _ = D.apparent_angles(points, profile[:, :3], triple[:2], self.d.Cn)
+            aL, aR, _, _ = D.apparent_angles(self.outline(), profile[:, :3], triple[:2], self.d.Cn)
         except (ValueError, np.linalg.LinAlgError):
             aL = aR = NAN
         return aL, aR

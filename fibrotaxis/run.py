@@ -31,13 +31,17 @@ class _Outputs:
         self.out, self.segments = out, 0
         self.series = output.TimeSeriesWriter(out / "timeseries.csv", recorder.columns, comm,
                                               recorder.rows)
-        self.droplet = hasattr(recorder, "surface")
-        self.interface = output.InterfaceWriter(out / "interface.csv", recorder.d.length * 1e6,
-                                                comm) if self.droplet else None
+        L_um = recorder.d.length * 1e6
+        #: a droplet run's point sets at the field times: the solid surface and the c = 1/2 line
+        self.profiles = {} if not hasattr(recorder, "surface") else {
+            "profiles": (recorder.surface, output.ProfileWriter(
+                out / "interface.csv", ["X", "x", "y", "uy"], L_um, comm)),
+            "outlines": (recorder.outline, output.ProfileWriter(
+                out / "droplet.csv", ["x", "y"], L_um, comm))}
         if state is not None:
             self.steps, self.segments = state["steps"], state["segments"] + 1
-            if self.interface is not None:
-                self.interface.profiles = state["profiles"]
+            for key, (_, writer) in self.profiles.items():
+                writer.profiles = state.get(key, [])
         self.fields = output.FieldWriter(problem, self._fields_path()) if every else None
 
     def _fields_path(self) -> Path:
@@ -46,8 +50,8 @@ class _Outputs:
         return self.out / (f"fields-{self.segments}.xdmf" if self.segments else "fields.xdmf")
 
     def state(self) -> dict:
-        return {"steps": self.steps, "segments": self.segments,
-                "profiles": list(self.interface.profiles) if self.interface is not None else []}
+        return dict({"steps": self.steps, "segments": self.segments},
+                    **{key: list(writer.profiles) for key, (_, writer) in self.profiles.items()})
 
     def rebind(self, problem) -> None:
         """Go on with a rebuilt problem: its fields go to a new file."""
@@ -66,8 +70,8 @@ class _Outputs:
     def _write_fields(self) -> None:
         t = self.problem.ga.t
         self.fields.write(t)
-        if self.droplet:
-            self.interface.add(t * self.recorder.d.time, self.recorder.surface())
+        for measure, writer in self.profiles.values():
+            writer.add(t * self.recorder.d.time, measure())
 
     def close(self) -> None:
         """The final state's fields (always), then close the files."""
@@ -76,8 +80,8 @@ class _Outputs:
         if self.fields is not None:
             self.fields.close()
         self.series.close()
-        if self.interface is not None:
-            self.interface.close()
+        for _, writer in self.profiles.values():
+            writer.close()
 
 
 class _Run:
@@ -260,7 +264,7 @@ def _execute(run, out: Path, progress: bool) -> dict:
     output.write_summary(out, summary, comm)
     if comm.rank == 0 and problem.scene["outputs"]["pictures"] and recorder.rows:
         from .plotting import run_pictures
-        run_pictures(problem, recorder, run.outputs.interface, out)
+        run_pictures(problem, out)
     return summary
 
 

@@ -39,7 +39,7 @@ def fig5(tmp_path_factory):
 def test_outputs_follow_the_contract(fig3):
     out, summary, rows = fig3
     for name in ("summary.json", "timeseries.csv", "fields.xdmf", "fields.h5", "interface.csv",
-                 "final.png", "history.png", "interface.png", "scene.toml", "run.json"):
+                 "final.png", "history.png", "droplet.png", "droplet.csv", "scene.toml", "run.json"):
         assert (out / name).stat().st_size > 0, name
     on_disk = json.loads((out / "summary.json").read_text())
     for key in ("velocity_um_per_s", "travel_um", "steps", "newton_iterations", "wall_s",

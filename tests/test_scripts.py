@@ -20,6 +20,13 @@ TINY = {
     "compare_runs.py": (["{runs}", "{runs}"], "largest relative difference 0;"),
     "convergence.py": (["time", "--scene", "rigid_droplet", "--t-end", "2e-4", "--fixed", "1e-4",
                         "--tolerances", "1e-1", "--out", "{out}"], "work_precision.png"),
+    "fig3.py": (["--quick", "--out", "{out}"], "fig3.png"),
+    "fig4.py": (["--quick", "--out", "{out}"], "fig4.png"),
+    "fig5.py": (["--quick", "--out", "{out}"], "fig5.png"),
+    # the real 2-point sweeps through Snakemake, side by side on 2 cores
+    "fig6a.py": (["--quick", "--jobs", "2", "--out", "{out}"], "v(theta, 180 - beta) = -v"),
+    "fig6b.py": (["--quick", "--jobs", "2", "--out", "{out}"], "fig6b.png"),
+    "fig6c.py": (["--quick", "--jobs", "2", "--out", "{out}"], "fig6d.png"),
     "mesh_table.py": (["--scenes", "rigid_droplet", "--resolutions", "coarse"], "rigid_droplet"),
     "scene_docs.py": (["--check"], ""),
     "static_wetting.py": (["--eps", "24e-6", "--t-end", "2e-6", "--stiffer", "10",

@@ -1,0 +1,111 @@
+"""What the figure scripts (`scripts/fig*.py`) share: their command line, the `--quick` setting,
+the plan of runs behind a figure (run through Snakemake, finished runs reused), and the
+side-by-side print of our numbers against the paper's (`PAPER`)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from .output import say
+from .scene import SceneError
+from .sweep import Plan, gather, snakemake
+
+__all__ = ["PAPER", "QUICK", "parser", "plan", "execute", "compare", "ratio_percent"]
+
+#: what the paper reports in its text and captions (Bhopalam, Bueno & Gomez), per figure
+PAPER = {
+    "fig3": {"direction": "+x", "alpha_variation_percent": 1.0,
+             "time_to_right_end_s": 6.0,
+             "ridges": "left triple point displaced much more than the right"},
+    "fig4_durotaxis": {"direction": "+x", "velocity": "decreases with time",
+                       "ridges": "both triple points' displacements shrink"},
+    "fig5": {"direction": "+x", "ridges": "right triple point displaced more than the left"},
+    "fig6a": {"max_near": "theta ~ beta and theta ~ beta + 90", "zero_at_beta": (0, 90, 180),
+              "zero_at_theta": 90, "antisymmetry": "v(theta, 180 - beta) = -v(theta, beta)"},
+    "fig6b": {"v_at_k1_0_um_per_s": 0.0, "rise_1_to_6_kPa_percent": 200.0,
+              "plateau_um_per_s": 280.0},
+    "fig6c": {"drop_0.102_to_0.068_percent": -46.0, "stationary_at_zeta": 0.0026,
+              "ridge_ratio_percent": {0.068: 1300.0, 0.0026: 40.0}},
+}
+
+#: `--quick`: the cheapest setting at which every figure's pipeline runs end to end (CI smoke
+#: runs; nothing drawn at it is resolved: the contact lines pin on this mesh)
+QUICK = {"set": ["numerics.eps=40e-6", "numerics.resolution=coarse",
+                 "numerics.follow_interface=false", "numerics.time_stepping=fixed",
+                 "numerics.dt=5e-3", "outputs.every=1", "outputs.pictures=false"],
+         "t_end": 0.02}
+
+
+def parser(figure: str, doc: str, follow: bool = True) -> argparse.ArgumentParser:
+    """The figure scripts' common options. `follow`: the default mesh's fine band follows the
+    droplet (scenes on a symmetric mesh cannot)."""
+    p = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--resolution", default="fine",
+                   help="mesh preset (default fine: h = eps/4.5, where the velocity converges "
+                        "at the paper's eps; docs/results.md)")
+    p.add_argument("--eps", type=float, help="interface width [m] (default: the paper's)")
+    p.add_argument("--t-end", type=float, help="end time [s] (default: the paper's)")
+    p.add_argument("--out", type=Path, default=Path("results") / figure, help="output folder")
+    p.add_argument("--quick", action="store_true",
+                   help="a tiny unresolved setting that runs the pipeline in seconds (CI)")
+    p.add_argument("--jobs", type=int, default=1, help="cores for the runs (Snakemake --cores)")
+    p.add_argument("--ranks", type=int, default=1, help="MPI ranks per run")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="any further scene override (repeatable)")
+    p.set_defaults(follow=follow)
+    return p
+
+
+def plan(args, scene: str, grid: dict | None = None, quick_grid: dict | None = None) -> Plan:
+    """The runs behind a figure: `scene` at each point of `grid` (None: the scene's own sweep,
+    or one run), with the command line's settings; `quick_grid` replaces the grid at --quick."""
+    if args.quick:
+        sets, t_end = list(QUICK["set"]), QUICK["t_end"]
+        grid = quick_grid if quick_grid is not None else grid
+    else:
+        sets = [f"numerics.resolution={args.resolution}"]
+        if args.follow:
+            sets.append("numerics.follow_interface=true")
+        t_end = None
+    if args.eps is not None:
+        sets.append(f"numerics.eps={args.eps!r}")
+    if args.t_end is not None:
+        t_end = args.t_end
+    try:
+        return Plan(scene=scene, out=args.out, set=sets + list(args.overrides), grid=grid,
+                    t_end=t_end, ranks=args.ranks)
+    except SceneError as err:  # before any run, as `fibrotaxis run` does: one line, status 2
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(2)
+
+
+def execute(p: Plan, jobs: int) -> list[dict]:
+    """Run what is missing of the plan (Snakemake; finished runs are reused), then gather:
+    one row per point. Exits when Snakemake fails (a run that stops early is a result)."""
+    say(f"{len(p.points)} run(s) of {p.scene} in {p.out}/runs (finished ones are reused; "
+        f"each logs to {p.out}/logs/<point>.log)")
+    status = snakemake(p, jobs)
+    if status != 0:
+        sys.exit(f"the sweep failed (Snakemake exit status {status}); logs in {p.out}/logs")
+    rows = gather(p)
+    for row in rows:
+        if row["status"] != "completed":
+            say(f"  {row['point']}: {row['status']}")
+    return rows
+
+
+def ratio_percent(a: float, b: float) -> float:
+    """How much a exceeds b, in percent (the paper's "% more")."""
+    return (a / b - 1.0) * 100.0 if b else math.nan
+
+
+def compare(title: str, lines: list[tuple[str, str, str]]) -> None:
+    """Print (quantity, ours, paper) rows as one aligned table."""
+    width = max(len(q) for q, _, _ in lines)
+    say(f"\n{title}")
+    say(f"  {'':<{width}}  {'ours':>14}  paper")
+    for quantity, ours, paper in lines:
+        say(f"  {quantity:<{width}}  {ours:>14}  {paper}")

@@ -1,0 +1,184 @@
+"""A sweep: the points of a scene's `[sweep.grid]` (or one point), each an ordinary
+`fibrotaxis run` in its own folder, then one gathered CSV. Snakemake
+(`scripts/workflow/Snakefile`) schedules the runs, on local cores or a SLURM cluster; this
+module is what the workflow and the figure scripts share: the plan, one point's run (fresh,
+or resumed from its checkpoint), the gathering, and the Snakemake call.
+
+Folder layout under `out`: `sweep.json` (the plan's configuration), `runs/<point>/` (one run
+folder each, docs/outputs.md), `logs/<point>.log`, `sweep.csv` (one row per point)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shlex
+import shutil
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import tomli_w
+
+from .rundata import RunData
+from .scene import SceneError, load, sweep_points
+
+__all__ = ["Plan", "point_name", "run_point", "gather", "snakemake", "COLUMNS"]
+
+#: the gathered per-run numbers (sweep.csv), after the swept keys
+COLUMNS = ["status", "velocity_um_per_s", "travel_um", "uy_L_um", "uy_R_um", "alpha_L_deg",
+           "alpha_R_deg", "zeta", "steps", "rejected_steps", "newton_iterations", "wall_s", "dofs",
+           "t_end_s"]
+
+
+def point_name(overrides: dict) -> str:
+    """A folder name for one point: its keys' last parts and values, e.g.
+    ``theta_deg-120_beta_deg-60``; ``base`` for the scene itself."""
+    if not overrides:
+        return "base"
+    return "_".join(f"{key.rsplit('.', 1)[-1]}-{value:g}" if isinstance(value, float)
+                    else f"{key.rsplit('.', 1)[-1]}-{value}" for key, value in overrides.items())
+
+
+@dataclass
+class Plan:
+    """What to run: `scene` (a built-in name or a TOML path) with the overrides `set` (a list
+    of "key=value"), at each point of `grid` (dotted key → values; None: the scene's own
+    `[sweep.grid]`, or the scene alone where it has none), to `t_end` [s] (None: the scene's),
+    each on `ranks` MPI ranks launched by `launcher` ("{n}" is the rank count)."""
+
+    scene: str
+    out: Path
+    set: list[str] = field(default_factory=list)
+    grid: dict | None = None
+    t_end: float | None = None
+    ranks: int = 1
+    launcher: str = "mpirun -n {n}"
+
+    def __post_init__(self):
+        self.out = Path(self.out).resolve()
+        base = load(self.scene, self.set)  # a wrong key or value stops here, before any run
+        if self.grid is None:
+            points = base.sweep_points() if base["sweep"]["grid"] else [{}]
+        else:
+            points = sweep_points({"sweep": {"grid": self.grid}})
+        self.points = {point_name(p): p for p in points}
+        if len(self.points) != len(points):
+            raise SceneError(f"sweep of {self.scene}: two points share a folder name")
+        self.scenes = {name: base.with_overrides(p) for name, p in self.points.items()}
+
+    @classmethod
+    def from_config(cls, config: dict) -> "Plan":
+        known = {"scene", "out", "set", "grid", "t_end", "ranks", "launcher"}
+        wrong = sorted(set(config) - known)
+        if wrong:
+            raise SceneError(f"sweep configuration: unknown key(s) {wrong}; allowed {sorted(known)}")
+        return cls(**config)
+
+    def config(self) -> dict:
+        return {"scene": self.scene, "out": str(self.out), "set": list(self.set),
+                "grid": self.grid, "t_end": self.t_end, "ranks": self.ranks,
+                "launcher": self.launcher}
+
+    def write(self) -> Path:
+        """`out/sweep.json`: the configuration Snakemake reads (--configfile)."""
+        self.out.mkdir(parents=True, exist_ok=True)
+        path = self.out / "sweep.json"
+        path.write_text(json.dumps(self.config(), indent=2) + "\n")
+        return path
+
+    def folder(self, name: str) -> Path:
+        return self.out / "runs" / name
+
+    def scene_text(self, name: str) -> str:
+        """The point's scene as it will run (what a rerun is triggered by)."""
+        return tomli_w.dumps(self.scenes[name].as_toml_dict())
+
+    def runs(self) -> dict[str, RunData]:
+        """The points' run folders that exist."""
+        return {name: RunData(self.folder(name)) for name in self.points
+                if (self.folder(name) / "scene.toml").is_file()}
+
+    def command(self, name: str, restart: bool) -> list[str]:
+        exe = [sys.executable, "-m", "fibrotaxis.cli"]
+        if self.ranks > 1:
+            exe = shlex.split(self.launcher.format(n=self.ranks)) + exe
+        t_end = ["--t-end", repr(self.t_end)] if self.t_end is not None else []
+        if restart:
+            return exe + ["run", "--restart", str(self.folder(name))] + t_end
+        sets = [a for key, value in self.points[name].items()
+                for a in ("--set", f"{key}={_toml_value(value)}")]
+        return exe + ["run", self.scene, *sum((["--set", s] for s in self.set), []), *sets,
+                      "--out", str(self.folder(name)), *t_end]
+
+
+def _toml_value(value) -> str:
+    return tomli_w.dumps({"v": value})[4:].strip()
+
+
+def run_point(plan: Plan, name: str, log: Path | None = None) -> int:
+    """Run one point: resumed from its checkpoint when its folder holds one of the same scene
+    (a killed job goes on where it stopped), else from the start in an emptied folder. Exit
+    status: 0 completed, 1 stopped early (its summary says why: a result, not an error of the
+    sweep), anything else a failure."""
+    folder = plan.folder(name)
+    same = (folder / "scene.toml").is_file() and (folder / "checkpoint.json").is_file() and \
+        (folder / "scene.toml").read_text() == plan.scene_text(name)
+    if folder.exists() and not same:
+        shutil.rmtree(folder)
+    cmd = plan.command(name, restart=same)
+    if log is None:
+        return subprocess.run(cmd).returncode
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with open(log, "a") as f:
+        f.write(f"$ {shlex.join(cmd)}\n")
+        f.flush()
+        return subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT,
+                              env=dict(os.environ, PYTHONUNBUFFERED="1")).returncode
+
+
+def _last(series: dict, name: str) -> float:
+    values = series.get(name)
+    return float(values[-1]) if values is not None and values.size else float("nan")
+
+
+def gather(plan: Plan, path: Path | None = None) -> list[dict]:
+    """One row per point (in the plan's order): the swept values and the run's numbers
+    (end-of-run ridges and angles, `summary.json`'s velocity and costs); written to `path`
+    (default `out/sweep.csv`). A point without a summary is reported as not run."""
+    rows = []
+    runs = plan.runs()
+    for name, point in plan.points.items():
+        row = {"point": name, **point}
+        run = runs.get(name)
+        if run is None or run.summary is None:
+            row.update({c: float("nan") for c in COLUMNS}, status="not run" if run is None
+                       else run.status)
+        else:
+            s, series = run.summary, run.series()
+            row.update({c: s.get(c, float("nan")) for c in COLUMNS})
+            row.update({c: _last(series, c) for c in ("uy_L_um", "uy_R_um", "alpha_L_deg",
+                                                      "alpha_R_deg")})
+            row["zeta"] = s["dimensionless"].get("zeta", float("nan"))
+        rows.append(row)
+    path = Path(path) if path else plan.out / "sweep.csv"
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    return rows
+
+
+#: scripts/workflow/Snakefile of a checkout (the workflow is not installed with the package)
+SNAKEFILE = Path(__file__).resolve().parents[1] / "scripts" / "workflow" / "Snakefile"
+
+
+def snakemake(plan: Plan, jobs: int = 1, extra=(), snakefile: Path = SNAKEFILE) -> int:
+    """Run the plan's missing points through Snakemake on `jobs` cores (each point takes
+    `plan.ranks` of them) and gather them; the exit status of Snakemake."""
+    config = plan.write()
+    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(snakefile), "--configfile",
+           str(config), "--directory", str(plan.out), "--cores", str(jobs), "--rerun-incomplete",
+           "--quiet", "all", *extra]
+    return subprocess.run(cmd).returncode

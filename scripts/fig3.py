@@ -1,0 +1,60 @@
+"""Fig. 3: the mechanism of fibrotaxis for a non-wetting droplet (θ = 105°, β = 60°).
+
+    python scripts/fig3.py [--resolution fine] [--eps 20e-6] [--t-end 6] [--out results/fig3]
+                           [--jobs N] [--ranks K] [--quick]
+
+Runs the fig3 scene (reused when finished; a killed run resumes from its checkpoint), draws
+fig3.png as the paper's panels (A, B: the droplet at the first and last field times with the
+ridges magnified 10x, C: u_y along the surface, D: v_d and the apparent angles' moving
+averages), writes fig3.csv (the time series drawn) and prints the text's claims against ours.
+At the defaults (the paper's eps = 20 um, fine mesh following the droplet, 6 s) the run takes
+hours on 2 cores (docs/results.md).
+"""
+
+import math
+import sys
+
+import numpy as np
+
+from fibrotaxis import figures as F
+from fibrotaxis import reproduce as R
+
+
+def mechanism(figure: str, doc: str, argv=None) -> int:
+    """Figs. 3 and 5 (the same panels and claims, the ridge order reversed)."""
+    args = R.parser(figure, doc).parse_args(argv)
+    plan = R.plan(args, figure)
+    R.execute(plan, args.jobs)
+    run = plan.runs()["base"]
+    F.mechanism_figure(run, args.out / f"{figure}.png")
+    hist = F.smoothed_history(run)
+    F.write_csv(args.out / f"{figure}.csv", hist)
+    s, t = run.summary, hist["t_s"]
+    late = t >= t[-1] / 2
+    spread = max(float(np.nanmax(np.abs(a[late] - np.nanmean(a[late])) / np.nanmean(a[late])))
+                 for a in (hist["alpha_L_avg_deg"], hist["alpha_R_avg_deg"])) * 100
+    L = F.geometry_um(run)[1]
+    t_last, surface = run.point_sets("interface")[-1]
+    x_right = F.contact_points(run.point_sets("droplet")[-1][1], surface)[1]
+    v = s["velocity_um_per_s"]
+    arrival = t_last + (L - x_right) / v if v > 0 else math.inf
+    uy_L, uy_R = hist["uy_L_um"][-1], hist["uy_R_um"][-1]
+    paper = R.PAPER[figure]
+    lines = [("direction", "+x" if v > 0 else "-x", paper["direction"]),
+             ("velocity over the last half [um/s]", f"{v:.4g}", ""),
+             ("right contact line at the right end [s]", f"{arrival:.3g}",
+              f"about {R.PAPER['fig3']['time_to_right_end_s']:g} (Fig. 3)"),
+             ("u_y(L) / u_y(R) at the end", f"{uy_L / uy_R:.3g}", paper["ridges"]),
+             ("apparent angles, max |a - mean| / mean, 2nd half [%]", f"{spread:.2g}",
+              f"< ~{R.PAPER['fig3']['alpha_variation_percent']:g} (Fig. 3)"),
+             ("largest energy rise per step (relative)", f"{s['energy_increase_max']:.2g}",
+              "non-increasing")]
+    R.compare(f"{figure} ({run.status}; t = {s['t_end_s']:.3g} s, {s['dofs']} dofs, "
+              f"eps = {run.scene['numerics']['eps'] * 1e6:g} um, "
+              f"{run.scene['numerics']['resolution']}, {s['wall_s']:.0f} s wall)", lines)
+    R.say(f"\n{args.out / (figure + '.png')}, {args.out / (figure + '.csv')}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(mechanism("fig3", __doc__))

@@ -1,0 +1,119 @@
+"""Sweeps (fibrotaxis.sweep, scripts/workflow/Snakefile): the plan of a scene's grid, one
+folder per point, wrong input refused before any run, the commands a point runs (fresh, or
+resumed from its checkpoint), the gathering, and Snakemake's view of it (dry runs, locally and
+with the SLURM profile). A real 2-point sweep runs in tests/test_scripts.py (fig6a --quick)."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from fibrotaxis.scene import SceneError
+from fibrotaxis.sweep import SNAKEFILE, Plan, gather, point_name, run_point
+
+WORKFLOW = SNAKEFILE.parent
+QUICK = ["numerics.eps=40e-6", "numerics.time_stepping=fixed", "numerics.dt=5e-3",
+         "outputs.every=1", "outputs.pictures=false", "outputs.checkpoint_every=1"]
+
+
+def test_point_names():
+    assert point_name({}) == "base"
+    assert point_name({"wetting.theta_deg": 120.0, "fibers.beta_deg": 60.0}) == "theta_deg-120_beta_deg-60"
+    assert point_name({"solid.E": 3.76e3}) == "E-3760"
+    assert point_name({"solid.material": "neo_hookean"}) == "material-neo_hookean"
+
+
+def test_the_plan_of_fig6a_is_its_77_point_grid(tmp_path):
+    plan = Plan("fig6a", tmp_path)
+    assert len(plan.points) == 77 == len(set(plan.points))
+    scene = plan.scenes["theta_deg-45_beta_deg-162"]
+    assert scene["wetting"]["theta_deg"] == 45.0 and scene["fibers"]["beta_deg"] == 162.0
+    assert Plan("fig3", tmp_path).points == {"base": {}}          # no grid: the scene alone
+    two = Plan("fig6a", tmp_path, grid={"fibers.beta_deg": [60.0, 120.0]})
+    assert list(two.points) == ["beta_deg-60", "beta_deg-120"]
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"set": ["numerics.epss=1e-5"]}, "numerics.eps"),
+    ({"set": ["fluid.eta1=-1"]}, "fluid.eta1"),
+    ({"grid": {"wetting.theta_deg": [200.0]}}, "theta_deg"),
+    ({"grid": {"wetting.thetaa": [90.0]}}, "wetting.theta"),
+])
+def test_wrong_input_is_refused_before_any_run(tmp_path, kwargs, message):
+    with pytest.raises(SceneError, match=message.replace(".", r"\.")):
+        Plan("fig6a", tmp_path / "x", **kwargs)
+    assert not (tmp_path / "x").exists()
+    with pytest.raises(SceneError, match="unknown key"):
+        Plan.from_config({"scene": "fig6a", "out": str(tmp_path), "ranks_": 2})
+
+
+def test_commands_fresh_resumed_and_on_several_ranks(tmp_path):
+    plan = Plan("fig6b", tmp_path, set=["numerics.eps=40e-6"], t_end=0.1, ranks=2,
+                launcher="srun -n {n}")
+    fresh = plan.command("k1-1000", restart=False)
+    assert fresh[:3] == ["srun", "-n", "2"] and fresh[-2:] == ["--t-end", "0.1"]
+    assert ["--set", "numerics.eps=40e-6"] == fresh[fresh.index("--set"):][:2]
+    assert "fibers.k1=1000.0" in fresh and str(plan.folder("k1-1000")) in fresh
+    resumed = plan.command("k1-1000", restart=True)
+    assert resumed[resumed.index("run"):] == ["run", "--restart", str(plan.folder("k1-1000")),
+                                              "--t-end", "0.1"]
+
+
+def _stub_run(folder: Path, status: str, velocity: float):
+    folder.mkdir(parents=True)
+    (folder / "scene.toml").write_text('[scene]\nname = "fig6b"\nphysics = []\n')
+    (folder / "timeseries.csv").write_text("t_s,uy_L_um,uy_R_um,alpha_L_deg,alpha_R_deg\n"
+                                           "0.1,1,2,3,4\n0.2,5,6,7,8\n")
+    summary = {"status": status, "velocity_um_per_s": velocity, "travel_um": 1.0, "steps": 2,
+               "rejected_steps": 0, "newton_iterations": 8, "wall_s": 1.0, "dofs": 10,
+               "t_end_s": 0.2, "dimensionless": {"zeta": 0.05}}
+    (folder / "summary.json").write_text(json.dumps(summary))
+
+
+def test_gather_one_row_per_point(tmp_path):
+    plan = Plan("fig6b", tmp_path, grid={"fibers.k1": [1e3, 6e3, 50e3]})
+    _stub_run(plan.folder("k1-1000"), "completed", 100.0)
+    _stub_run(plan.folder("k1-6000"), "stopped at t = 0.1: Newton", 50.0)
+    rows = gather(plan)
+    assert [r["point"] for r in rows] == ["k1-1000", "k1-6000", "k1-50000"]
+    assert rows[0]["fibers.k1"] == 1e3 and rows[0]["velocity_um_per_s"] == 100.0
+    assert rows[0]["uy_L_um"] == 5 and rows[0]["alpha_R_deg"] == 8 and rows[0]["zeta"] == 0.05
+    assert rows[1]["status"].startswith("stopped") and rows[2]["status"] == "not run"
+    assert (tmp_path / "sweep.csv").read_text().count("\n") == 4
+
+
+def _snakemake(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "snakemake", "--snakefile", str(SNAKEFILE), *args],
+                          capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+@pytest.mark.parametrize("profile", [None, "local", "slurm"])
+def test_snakemake_plans_every_point(tmp_path, profile):
+    extra = ["--profile", str(WORKFLOW / "profiles" / profile)] if profile else ["--cores", "2"]
+    done = _snakemake("-n", "--directory", str(tmp_path), *extra, "--config", "scene=fig6a",
+                      "ranks=2", "launcher=srun -n {n}", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr[-3000:]
+    out = done.stdout + done.stderr
+    assert "run          77" in out and "gather        1" in out, out[-2000:]
+
+
+def test_a_killed_point_resumes_and_a_changed_scene_starts_again(tmp_path):
+    """A point's folder with a checkpoint of the same scene goes on from it; one of another
+    scene is emptied and run from the start."""
+    plan = Plan("fig3", tmp_path, set=QUICK, t_end=0.01)
+    log = tmp_path / "log"
+    assert run_point(plan, "base", log) == 0
+    (plan.folder("base") / "summary.json").unlink()                  # as a kill leaves it
+    longer = Plan("fig3", tmp_path, set=QUICK, t_end=0.015)
+    assert run_point(longer, "base", log) == 0
+    text = log.read_text()
+    assert "--restart" in text and "restarted from step" in text
+    assert json.loads((plan.folder("base") / "summary.json").read_text())["t_end_s"] == pytest.approx(0.015)
+    other = Plan("fig3", tmp_path, set=QUICK + ["solid.E=6e3"], t_end=0.005)
+    (plan.folder("base") / "stale.txt").write_text("from the other scene")
+    assert run_point(other, "base", log) == 0
+    assert not (plan.folder("base") / "stale.txt").exists()
+    assert "E = 6000" in (plan.folder("base") / "scene.toml").read_text()
