@@ -5,6 +5,7 @@ side-by-side print of our numbers against the paper's (`PAPER`)."""
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from pathlib import Path
@@ -102,10 +103,28 @@ def ratio_percent(a: float, b: float) -> float:
     return (a / b - 1.0) * 100.0 if b else math.nan
 
 
-def compare(title: str, lines: list[tuple[str, str, str]]) -> None:
-    """Print (quantity, ours, paper) rows as one aligned table."""
-    width = max(len(q) for q, _, _ in lines)
+def compare(title: str, lines: list[tuple], out: Path | None = None, run=None) -> list[dict]:
+    """Print (quantity, ours, paper[, agrees]) rows as one aligned table; `agrees` is True,
+    False or None (nothing to judge). With `out`, also `out/claims.json`: the title, the
+    setting the numbers come from (`run`: a RunData of the figure) and the rows, which
+    scripts/paper_claims.py gathers into one table."""
+    rows = [dict(zip(("quantity", "ours", "paper", "agrees"), (*line, None)[:4])) for line in lines]
+    for r in rows:
+        r["agrees"] = None if r["agrees"] is None else bool(r["agrees"])
+    width = max(len(r["quantity"]) for r in rows)
+    verdict = {True: "agrees", False: "DIFFERS", None: ""}
     say(f"\n{title}")
-    say(f"  {'':<{width}}  {'ours':>14}  paper")
-    for quantity, ours, paper in lines:
-        say(f"  {quantity:<{width}}  {ours:>14}  {paper}")
+    say(f"  {'':<{width}}  {'ours':>14}  {'':7}  paper")
+    for r in rows:
+        say(f"  {r['quantity']:<{width}}  {r['ours']:>14}  {verdict[r['agrees']]:7}  {r['paper']}")
+    if out is not None:
+        setting = {}
+        if run is not None:
+            num = run.scene["numerics"]
+            setting = {"eps_um": num["eps"] * 1e6, "resolution": num["resolution"],
+                       "follow_interface": num.get("follow_interface", False),
+                       "t_end_s": run.summary["t_end_s"], "dofs": run.summary["dofs"],
+                       "status": run.status}
+        (Path(out) / "claims.json").write_text(json.dumps(
+            {"title": title, "setting": setting, "claims": rows}, indent=2) + "\n")
+    return rows

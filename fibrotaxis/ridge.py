@@ -1,11 +1,14 @@
 """Small-strain reference for the wetting ridge: the exact surface displacement of a plane-strain,
-compressible, isotropic layer 0 ≤ y ≤ h bonded to a rigid base (u = 0 at y = 0), loaded on
-its top by a vertical traction t_y(x) (positive pulls up). Transfer function (û(k) =
+compressible, isotropic layer 0 ≤ y ≤ h on a rigid base, loaded on its top by a vertical
+traction t_y(x) (positive pulls up). Bonded base (u = 0 at y = 0), transfer function (û(k) =
 ∫ u e^{−ikx} dx, s = |k| h, c = 3 − 4ν, q = (1 + c²)/2, D = c cosh 2s + 2s² + q):
 
     û_y = G_yy t̂_y,   G_yy = 2(1 − ν²)/(E|k|) · (c sinh 2s − 2s)/D(s),
 
 thin-layer limit G_yy → h (1 + ν)(1 − 2ν)/(E (1 − ν)) as k → 0, half-space 2(1 − ν²)/(E|k|).
+Roller base (u_y = 0 and no shear at y = 0, the paper's static-wetting set-up):
+`G_yy_layer(..., base="roller")`, from the Navier equations across the layer (no closed form
+kept); it carries a higher ridge than the bonded layer under the same load.
 
 A droplet at rest loads the layer with two vertical pulls γ sin θ at its contact lines x = ±a
 (spread over the diffuse interface) and the Laplace pressure γ/R under it, which balances them.
@@ -23,8 +26,13 @@ import math
 
 import numpy as np
 
-__all__ = ["G_yy", "plane_strain_equivalent", "korteweg_width", "surface_uy", "droplet_ridge",
-           "ridge_metrics"]
+__all__ = ["G_yy", "G_yy_layer", "BASES", "plane_strain_equivalent", "korteweg_width",
+           "surface_uy", "droplet_ridge", "ridge_metrics"]
+
+#: the base conditions at y = 0: bonded (u = 0), roller (u_y = 0, σ_xy = 0)
+BASES = ("bonded", "roller")
+#: beyond |k| h = this the base is invisible at the surface (e^{-2|k|h} < 1e-21): half-space
+HALF_SPACE_KH = 25.0
 
 
 def plane_strain_equivalent(kappa: float, mu: float) -> tuple[float, float]:
@@ -49,6 +57,37 @@ def G_yy(k, h: float, E: float, nu: float):
     return np.where(s < 1e-5, thin, out)
 
 
+def G_yy_layer(k, h: float, E: float, nu: float, base: str = "bonded"):
+    """û_y / t̂_y at the surface for either base (k > 0), from the Navier equations of
+    û(y) e^{ikx}: w = (Û, V̂, Û′, V̂′), w′ = M(k) w with
+        Û″ = [(λ + 2μ) k² Û − (λ + μ) i k V̂′] / μ,  V̂″ = [μ k² V̂ − (λ + μ) i k Û′] / (λ + 2μ),
+    w(h) = exp(M h) w(0) from the base's two free unknowns (bonded: Û′, V̂′; roller: Û, V̂′),
+    and the top tractions t̂_x = μ (Û′ + i k V̂) = 0, t̂_y = (λ + 2μ) V̂′ + λ i k Û = 1."""
+    from scipy.linalg import expm
+    if base not in BASES:
+        raise ValueError(f"base must be one of {BASES}, not {base!r}")
+    k = np.atleast_1d(np.asarray(k, dtype=float))
+    lam, mu = E * nu / ((1 + nu) * (1 - 2 * nu)), E / (2 * (1 + nu))
+    out = 2.0 * (1.0 - nu**2) / (E * k)                       # the half-space, for large kh
+    deep = k * h < HALF_SPACE_KH
+    kk = k[deep].astype(complex)
+    M = np.zeros((kk.size, 4, 4), dtype=complex)
+    M[:, 0, 2] = M[:, 1, 3] = 1.0
+    M[:, 2, 0] = (lam + 2 * mu) * kk**2 / mu
+    M[:, 2, 3] = -(lam + mu) * 1j * kk / mu
+    M[:, 3, 1] = mu * kk**2 / (lam + 2 * mu)
+    M[:, 3, 2] = -(lam + mu) * 1j * kk / (lam + 2 * mu)
+    P = expm(M * h)
+    free = [2, 3] if base == "bonded" else [0, 3]            # the base's unknown components
+    top = P[:, :, free]                                       # w(h) per unit free unknown
+    tx = mu * (top[:, 2, :] + 1j * kk[:, None] * top[:, 1, :])
+    ty = (lam + 2 * mu) * top[:, 3, :] + lam * 1j * kk[:, None] * top[:, 0, :]
+    T = np.stack([tx, ty], axis=1)                            # tractions per unit unknown
+    a = np.linalg.solve(T, np.broadcast_to(np.array([0.0, 1.0], dtype=complex), (kk.size, 2)))
+    out[deep] = np.einsum("nj,nj->n", top[:, 1, :], a).real
+    return out
+
+
 def korteweg_width(eps: float) -> float:
     """Standard deviation of |∇c|² ∝ sech⁴(2ξ/ε) across the interface:
     (ε/2) √(∫z² sech⁴z dz / ∫sech⁴z dz) = (ε/2) √((π² − 6)/12)."""
@@ -56,12 +95,18 @@ def korteweg_width(eps: float) -> float:
 
 
 def surface_uy(x, load_hat, h: float, E: float, nu: float, k_max: float,
-               k_points: int = 200_000):
+               k_points: int = 200_000, base: str = "bonded"):
     """u_y(x) = (1/π) ∫₀^∞ G_yy(k) t̂_y(k) cos(kx) dk for an even load with transform
-    `load_hat(k)` that vanishes beyond k_max and stays finite at k → 0."""
+    `load_hat(k)` that vanishes beyond k_max and stays finite at k → 0. The roller kernel,
+    smooth in k, is evaluated on 4000 points and interpolated (k G_yy, to 1e-9)."""
     x = np.atleast_1d(np.asarray(x, dtype=float))
     k = np.linspace(k_max / k_points, k_max, k_points)
-    integrand = G_yy(k, h, E, nu) * load_hat(k)
+    if base == "bonded":
+        G = G_yy(k, h, E, nu)
+    else:
+        coarse = np.geomspace(k[0], k[-1], 4000)
+        G = np.interp(np.log(k), np.log(coarse), coarse * G_yy_layer(coarse, h, E, nu, base)) / k
+    integrand = G * load_hat(k)
     dk = k[1] - k[0]
     out = np.empty_like(x)
     for i in range(0, len(x), 64):          # by blocks of x: bounded memory
@@ -70,13 +115,14 @@ def surface_uy(x, load_hat, h: float, E: float, nu: float, k_max: float,
     return out
 
 
-def droplet_ridge(x, a: float, force: float, width: float, h: float, E: float, nu: float):
+def droplet_ridge(x, a: float, force: float, width: float, h: float, E: float, nu: float,
+                  base: str = "bonded"):
     """u_y(x) under pulls `force` (Gaussians of std `width`) at ±a and the balancing uniform
-    pressure force/a on |x| < a."""
+    pressure force/a on |x| < a, on a layer with the given base."""
     def load_hat(k):
         return force * (2.0 * np.cos(k * a) * np.exp(-0.5 * (k * width) ** 2)
                         - 2.0 * np.sin(k * a) / (k * a))
-    return surface_uy(x, load_hat, h, E, nu, k_max=12.0 / width)
+    return surface_uy(x, load_hat, h, E, nu, k_max=12.0 / width, base=base)
 
 
 def ridge_metrics(x, uy) -> dict:

@@ -29,14 +29,17 @@ def main(argv=None) -> int:
     thirds = [np.nanmean(v[(t >= a * t[-1]) & (t <= b * t[-1])]) for a, b in ((1 / 3, 2 / 3), (2 / 3, 1))]
     s = run.summary
     paper = R.PAPER["fig4_durotaxis"]
-    ridges = [f"{hist[k][i]:.3g}" for i in (np.flatnonzero(t >= t[-1] / 3)[0], -1)
-              for k in ("uy_L_um", "uy_R_um")]
+    start = np.flatnonzero(t >= t[-1] / 3)[0]
+    ridges = [hist[k][i] for i in (start, -1) for k in ("uy_L_um", "uy_R_um")]
     R.compare(f"fig4 ({run.status}; t = {s['t_end_s']:.3g} s, {s['dofs']} dofs, "
               f"{s['wall_s']:.0f} s wall)", [
-                  ("direction", "+x" if s["velocity_um_per_s"] > 0 else "-x", paper["direction"]),
+                  ("direction", "+x" if s["velocity_um_per_s"] > 0 else "-x", paper["direction"],
+                   s["velocity_um_per_s"] > 0),
                   ("v_d, 2nd and 3rd third of the run [um/s]", f"{thirds[0]:.3g}, {thirds[1]:.3g}",
-                   paper["velocity"]),
-                  ("u_y(L), u_y(R) at t_end/3 and t_end [um]", ", ".join(ridges), paper["ridges"])])
+                   paper["velocity"], thirds[1] < thirds[0]),
+                  ("u_y(L), u_y(R) at t_end/3 and t_end [um]", ", ".join(f"{r:.3g}" for r in ridges),
+                   paper["ridges"], ridges[2] < ridges[0] and ridges[3] < ridges[1])],
+              args.out, run)
     R.say(f"\n{args.out / 'fig4.png'}, {args.out / 'fig4.csv'}")
     return 0
 

@@ -20,6 +20,11 @@ from fibrotaxis import reproduce as R
 THETA, BETA = "wetting.theta_deg", "fibers.beta_deg"
 
 
+def _order(judged, paper):
+    """(ours, agrees) and the paper's value as the table's (ours, paper, agrees)."""
+    return judged[0], paper, judged[1]
+
+
 def main(argv=None) -> int:
     args = R.parser("fig6a", __doc__, follow=False).parse_args(argv)
     plan = R.plan(args, "fig6a", quick_grid={THETA: [120.0], BETA: [60.0, 120.0]})
@@ -35,22 +40,31 @@ def main(argv=None) -> int:
     vmax = np.abs(v).max()
     i = int(np.argmax(np.abs(v)))
     off_line = min(abs(theta[i] - beta[i]), abs(theta[i] - beta[i] - 90))
-    rel = lambda sel: f"{np.abs(v[sel]).max() / vmax * 100:.2g} %" if sel.any() else "not run"
+    def rel(sel):
+        """|v| where `sel` against the largest, and whether it is ~0 (below 10 %)."""
+        if not sel.any():
+            return "not run", None
+        share = np.abs(v[sel]).max() / vmax
+        return f"{share * 100:.2g} %", share < 0.1
     pairs = [abs(v[j] + v[k]) for j in range(len(v)) for k in range(len(v))
              if theta[j] == theta[k] and abs(beta[j] + beta[k] - 180) < 1e-9 and beta[j] < 90]
     moving = np.abs(v) > 0.05 * vmax
     mixed = [b for b in np.unique(beta) if len(set(np.sign(v[(beta == b) & moving]))) > 1]
     paper = R.PAPER["fig6a"]
+    # judged: "near" the lines as within one grid spacing (18 deg), "~0" as below 10 % of the
+    # largest |v|, the antisymmetry to 5 % of it
     R.compare(f"fig6a ({len(done)} of {len(rows)} runs completed)", [
         ("largest |v| [um/s] at (theta, beta)", f"{v[i]:.3g} at ({theta[i]:g}, {beta[i]:g})",
          f"near {paper['max_near']}"),
-        ("  its distance to those lines [deg]", f"{off_line:g}", "small"),
-        ("|v| at beta in {0, 90, 180} / largest", rel(np.isin(beta, paper["zero_at_beta"])), "~0"),
-        ("|v| at theta = 90 / largest", rel(theta == paper["zero_at_theta"]), "~0"),
+        ("  its distance to those lines [deg]", f"{off_line:g}", "small (18)", off_line <= 18),
+        ("|v| at beta in {0, 90, 180} / largest", *_order(rel(np.isin(beta, paper["zero_at_beta"])), "~0 (10 %)")),
+        ("|v| at theta = 90 / largest", *_order(rel(theta == paper["zero_at_theta"]), "~0 (10 %)")),
         ("max |v(t, b) + v(t, 180 - b)| / largest",
-         f"{max(pairs) / vmax * 100:.2g} %" if pairs else "no pair", paper["antisymmetry"]),
+         f"{max(pairs) / vmax * 100:.2g} %" if pairs else "no pair", paper["antisymmetry"],
+         max(pairs) / vmax < 0.05 if pairs else None),
         ("beta where theta alone reverses the motion", ", ".join(f"{b:g}" for b in mixed) or "none",
-         "none")])
+         "none", not mixed)],
+              args.out, plan.runs()[done[0]["point"]] if done else None)
     R.say(f"\n{args.out / 'fig6a.png'}, {args.out / 'fig6a.csv'}")
     return 0
 

@@ -37,13 +37,19 @@ def main(argv=None) -> int:
     low, high, zero = at(rows, K1, 1e3), at(rows, K1, 6e3), at(rows, K1, 0.0)
     top = max(done, key=lambda r: r[K1]) if done else None
     paper = R.PAPER["fig6b"]
+    rise = R.ratio_percent(high["velocity_um_per_s"], low["velocity_um_per_s"]) if low and high else None
+    # judged: v = 0 as below 5 % of the plateau, "about" as within 25 %, "near" within 10 %
+    plateau = paper["plateau_um_per_s"]
     R.compare(f"fig6b ({len(done)} of {len(rows)} runs completed)", [
-        ("v at k1 = 0 [um/s]", fmt(zero), f"{paper['v_at_k1_0_um_per_s']:g}"),
-        ("v from k1 = 1 to 6 kPa [%]",
-         f"{R.ratio_percent(high['velocity_um_per_s'], low['velocity_um_per_s']):+.3g}"
-         if low and high else "not run", f"about +{paper['rise_1_to_6_kPa_percent']:g}"),
+        ("v at k1 = 0 [um/s]", fmt(zero), f"{paper['v_at_k1_0_um_per_s']:g} (5 % of the plateau)",
+         abs(zero["velocity_um_per_s"]) < 0.05 * plateau if zero else None),
+        ("v from k1 = 1 to 6 kPa [%]", f"{rise:+.3g}" if rise is not None else "not run",
+         f"about +{paper['rise_1_to_6_kPa_percent']:g} (25 %)",
+         abs(rise / paper["rise_1_to_6_kPa_percent"] - 1) < 0.25 if rise is not None else None),
         (f"v at the largest k1 ({top[K1] / 1e3:g} kPa) [um/s]" if top else "plateau", fmt(top),
-         f"plateau near {paper['plateau_um_per_s']:g}")])
+         f"plateau near {plateau:g} (10 %)",
+         abs(top["velocity_um_per_s"] / plateau - 1) < 0.1 if top else None)],
+              args.out, plan.runs()[done[0]["point"]] if done else None)
     R.say(f"\n{args.out / 'fig6b.png'}, {args.out / 'fig6b.csv'}")
     return 0
 

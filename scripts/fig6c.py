@@ -43,17 +43,23 @@ def main(argv=None) -> int:
         F.ridges_figure(ridged, args.out / "fig6d.png")
     paper = R.PAPER["fig6c"]
     a, b, c = (quoted[z] for z in (0.102, 0.068, 0.0026))
-    lines = [("v from zeta = 0.102 to 0.068 [%]",
-              f"{R.ratio_percent(b['velocity_um_per_s'], a['velocity_um_per_s']):+.3g}" if a and b
-              else "not run", f"about {paper['drop_0.102_to_0.068_percent']:g}"),
-             ("v at zeta = 0.0026 / largest v",
-              f"{c['velocity_um_per_s'] / np.abs(v).max():.2g}" if c else "not run",
-              "nearly stationary")]
+    # judged: "about" and "~" as within 25 % (30 % for the ridge ratios), "nearly stationary"
+    # as below 10 % of the largest velocity of the sweep
+    drop = R.ratio_percent(b["velocity_um_per_s"], a["velocity_um_per_s"]) if a and b else None
+    still = c["velocity_um_per_s"] / np.abs(v).max() if c else None
+    lines = [("v from zeta = 0.102 to 0.068 [%]", f"{drop:+.3g}" if drop is not None else "not run",
+              f"about {paper['drop_0.102_to_0.068_percent']:g} (25 %)",
+              abs(drop / paper["drop_0.102_to_0.068_percent"] - 1) < 0.25 if drop is not None else None),
+             ("v at zeta = 0.0026 / largest v", f"{still:.2g}" if still is not None else "not run",
+              "nearly stationary (0.1)", abs(still) < 0.1 if still is not None else None)]
     for z, r in ((0.068, b), (0.0026, c)):
+        ratio = R.ratio_percent(r["uy_L_um"], r["uy_R_um"]) if r else None
         lines.append((f"u_y(L) over u_y(R) at zeta = {z:g} [%]",
-                      f"{R.ratio_percent(r['uy_L_um'], r['uy_R_um']):+.3g}" if r else "not run",
-                      f"~+{paper['ridge_ratio_percent'][z]:g}"))
-    R.compare(f"fig6c ({len(done)} of {len(rows)} runs completed)", lines)
+                      f"{ratio:+.3g}" if ratio is not None else "not run",
+                      f"~+{paper['ridge_ratio_percent'][z]:g} (30 %)",
+                      abs(ratio / paper["ridge_ratio_percent"][z] - 1) < 0.3 if ratio is not None else None))
+    R.compare(f"fig6c ({len(done)} of {len(rows)} runs completed)", lines,
+              args.out, plan.runs()[done[0]["point"]] if done else None)
     R.say(f"\n{args.out / 'fig6c.png'}, {args.out / 'fig6d.png'}, {args.out / 'fig6c.csv'}")
     return 0
 

@@ -1,5 +1,6 @@
 """Static wetting ridge (scene `static_wetting`, Style et al. 2013 as the paper sets it up)
-against the small-strain reference of a bonded layer (fibrotaxis.ridge).
+against the small-strain reference of a layer with the scene's base (fibrotaxis.ridge: the
+scene's bottom is a roller, as the paper's; the bonded layer's ridge is printed beside it).
 
     .venv/bin/python scripts/static_wetting.py [--eps 12e-6 8e-6] [--resolution coarse]
         [--t-end 3e-4] [--stiffer 1 10] [--out results/static_wetting]
@@ -8,8 +9,9 @@ For each ε (and each stiffness factor: E × factor, to see the small-strain reg
 reference must hold) it runs the scene to t_end, takes u_y along the surface at the end against
 x − x_c, and the reference for the same layer: pulls γ sin θ at x = ±R sin θ spread like the
 Korteweg stress of width ε, the Laplace pressure γ/R between them, and the plane-strain (E*, ν*)
-of the model's 2D solid (κ, μ). Prints ridge height and width (FWHM) of both against ε and h
-and plots the profiles (profiles.png, profiles.csv).
+of the model's 2D solid (κ, μ), on the scene's base. Prints ridge height and width (FWHM) of
+both against ε and h, and the bonded layer's height, and plots the profiles (profiles.png,
+ridges.csv).
 """
 
 from __future__ import annotations
@@ -38,7 +40,12 @@ def final_profile(out: Path) -> np.ndarray:
     return last[order][:, [2, 4]] * 1e-6
 
 
-def reference(s, x):
+def base_of(s) -> str:
+    """The reference's base: the scene's bottom condition."""
+    return "bonded" if s["boundary"]["bottom"] == "clamped" else "roller"
+
+
+def reference(s, x, base: str):
     fl, so, w = s["fluid"], s["solid"], s["wetting"]
     E, nu = so["E"], so["nu"]
     E_star, nu_star = ridge.plane_strain_equivalent(E / (3 * (1 - 2 * nu)), E / (2 * (1 + nu)))
@@ -46,7 +53,7 @@ def reference(s, x):
     R = s["droplet"]["R"]
     return ridge.droplet_ridge(x, R * math.sin(theta), fl["gamma"] * math.sin(theta),
                                ridge.korteweg_width(s["numerics"]["eps"]),
-                               s["geometry"]["solid_thickness"], E_star, nu_star)
+                               s["geometry"]["solid_thickness"], E_star, nu_star, base)
 
 
 def main():
@@ -73,25 +80,29 @@ def main():
             x, uy = final_profile(out).T
             xc = s["droplet"]["x0"]
             xr = x - xc
-            ref = reference(s, xr)
+            ref = reference(s, xr, base_of(s))
             fe_m = ridge.ridge_metrics(xr[xr > 0], uy[xr > 0])
             ref_m = ridge.ridge_metrics(xr[xr > 0], ref[xr > 0])
+            bonded_m = ridge.ridge_metrics(xr[xr > 0], reference(s, xr[xr > 0], "bonded"))
             rows.append({"E_kPa": s["solid"]["E"] / 1e3, "eps_um": eps * 1e6,
                          "h_um": s.mesh_sizes()["h_interface"] * 1e6, "dofs": summary["dofs"],
                          "steps": summary["steps"], "wall_s": summary["wall_s"],
                          "height_um": fe_m["height"] * 1e6, "ref_height_um": ref_m["height"] * 1e6,
+                         "bonded_height_um": bonded_m["height"] * 1e6, "base": base_of(s),
                          "fwhm_um": fe_m["fwhm"] * 1e6, "ref_fwhm_um": ref_m["fwhm"] * 1e6,
                          "peak_um": fe_m["x_peak"] * 1e6, "ref_peak_um": ref_m["x_peak"] * 1e6,
                          "status": summary["status"]})
             curves.append((f"E = {s['solid']['E'] / 1e3:g} kPa, eps = {eps * 1e6:g} um", xr, uy, ref))
     say(f"static wetting ridge, {args.resolution} mesh, t_end = {args.t_end:g} s "
-        "(FE: the coupled model; ref: small-strain bonded layer, same load width)")
+        f"(FE: the coupled model; ref: small-strain layer on the scene's base, {rows[0]['base']}, "
+        "same load width; bonded: the same on a bonded base)")
     say(f"{'E/kPa':>6} {'eps/um':>6} {'h/um':>5} {'dofs':>7} {'steps':>5} {'wall/s':>7} "
-        f"{'height':>7} {'ref':>7} {'ratio':>6} {'FWHM':>6} {'ref':>6} {'peak x':>7} {'ref':>7}")
+        f"{'height':>7} {'ref':>7} {'ratio':>6} {'bonded':>7} {'FWHM':>6} {'ref':>6} "
+        f"{'peak x':>7} {'ref':>7}")
     for r in rows:
         say(f"{r['E_kPa']:6g} {r['eps_um']:6g} {r['h_um']:5.2g} {r['dofs']:7d} {r['steps']:5d} "
             f"{r['wall_s']:7.0f} {r['height_um']:7.3f} {r['ref_height_um']:7.3f} "
-            f"{r['height_um'] / r['ref_height_um']:6.3f} {r['fwhm_um']:6.2f} "
+            f"{r['height_um'] / r['ref_height_um']:6.3f} {r['bonded_height_um']:7.3f} {r['fwhm_um']:6.2f} "
             f"{r['ref_fwhm_um']:6.2f} {r['peak_um']:7.1f} {r['ref_peak_um']:7.1f}")
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / "ridges.csv", "w", newline="") as f:
@@ -110,7 +121,7 @@ def _plot(path, curves):
     for i, (label, x, uy, ref) in enumerate(curves):
         color = f"C{i}"
         ax.plot(x * 1e6, uy * 1e6, color=color, label=f"{label} (FE)")
-        ax.plot(x * 1e6, ref * 1e6, "--", color=color, label="small-strain reference")
+        ax.plot(x * 1e6, ref * 1e6, "--", color=color, label="small-strain reference, same base")
     ax.set_xlabel("x − x_c [µm]")
     ax.set_ylabel("u_y [µm]")
     ax.legend(fontsize=7)

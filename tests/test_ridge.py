@@ -52,3 +52,40 @@ def test_plane_strain_equivalent_of_the_2d_solid():
     w = 1.0 / np.cosh(z) ** 4
     assert ridge.korteweg_width(1.0) == pytest.approx(
         0.5 * math.sqrt(np.trapz(z * z * w, z) / np.trapz(w, z)), rel=1e-6)
+
+
+@pytest.mark.parametrize("nu", [0.25, 0.49])
+def test_the_layer_kernel_reproduces_the_bonded_closed_form(nu):
+    """The Navier-equation kernel with the bonded base against the closed form, from the thin
+    layer to the half-space: 1e-9 (measured 3.6e-10: the matrix exponential's round-off)."""
+    h, E = 50e-6, 30e3
+    k = np.geomspace(1e-3 / h, 40 / h, 200)
+    assert np.allclose(ridge.G_yy_layer(k, h, E, nu, "bonded"), ridge.G_yy(k, h, E, nu), rtol=1e-9)
+
+
+@pytest.mark.parametrize("nu", [0.25, 0.49])
+def test_the_roller_layer_limits(nu):
+    """Long waves: σ_xy vanishes at both faces, so σ_xx cannot vary and the layer is in plane
+    stress laterally: û_y/t̂_y → h (1 − ν²)/E (the bonded layer's h/(λ + 2μ) is stiffer);
+    short waves: the half-space, whatever the base."""
+    h, E = 50e-6, 30e3
+    assert ridge.G_yy_layer(1e-4 / h, h, E, nu, "roller")[0] == pytest.approx(h * (1 - nu**2) / E, rel=1e-6)
+    short = np.array([20.0, 30.0]) / h
+    assert np.allclose(ridge.G_yy_layer(short, h, E, nu, "roller"), 2 * (1 - nu**2) / (E * short), rtol=1e-12)
+    with pytest.raises(ValueError, match="base"):
+        ridge.G_yy_layer(1 / h, h, E, nu, "glued")
+
+
+@pytest.mark.parametrize("std, bonded, roller", [(3.4e-6, 1.752, 2.050), (6.8e-6, 1.256, 1.550)])
+def test_the_roller_base_raises_the_ridge(std, bonded, roller):
+    """A droplet's ridge (E = 30 kPa, ν = 0.49, h = 50 µm, R = 200 µm, θ = 96.24°) on either base
+    against the values derived independently with the same method (the project's reference
+    notes, 4 digits printed: 1e-3 relative); the centre of the droplet sinks 5× more on the
+    roller (-0.29 against -0.06 µm)."""
+    h, E, nu, R, theta = 50e-6, 30e3, 0.49, 200e-6, math.radians(96.24)
+    x = np.linspace(0, 400e-6, 801)
+    ub, ur = (ridge.droplet_ridge(x, R * math.sin(theta), 0.046 * math.sin(theta), std, h, E, nu,
+                                  base=b) for b in ridge.BASES)
+    assert ub.max() * 1e6 == pytest.approx(bonded, rel=1e-3)
+    assert ur.max() * 1e6 == pytest.approx(roller, rel=1e-3)
+    assert ur[0] * 1e6 == pytest.approx(-0.29, abs=0.005) and ub[0] * 1e6 == pytest.approx(-0.06, abs=0.005)

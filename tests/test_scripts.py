@@ -28,6 +28,7 @@ TINY = {
     "fig6b.py": (["--quick", "--jobs", "2", "--out", "{out}"], "fig6b.png"),
     "fig6c.py": (["--quick", "--jobs", "2", "--out", "{out}"], "fig6d.png"),
     "mesh_table.py": (["--scenes", "rigid_droplet", "--resolutions", "coarse"], "rigid_droplet"),
+    "paper_claims.py": (["{data}/claims"], "| fig3 | direction | +x | +x | agrees |"),
     "scene_docs.py": (["--check"], ""),
     "static_wetting.py": (["--eps", "24e-6", "--t-end", "2e-6", "--stiffer", "10",
                            "--out", "{out}"], "ridges.csv"),
@@ -45,7 +46,8 @@ def test_every_script_has_a_smoke_run():
 @pytest.mark.parametrize("script", sorted(TINY))
 def test_script_runs_at_a_tiny_setting(script, tmp_path):
     args, expected = TINY[script]
-    args = [a.replace("{out}", str(tmp_path / "out")).replace("{runs}", str(RUNS)) for a in args]
+    args = [a.replace("{out}", str(tmp_path / "out")).replace("{runs}", str(RUNS))
+            .replace("{data}", str(RUNS.parent)) for a in args]
     env = dict(os.environ, MPLBACKEND="Agg", PYVISTA_OFF_SCREEN="true")
     done = subprocess.run([sys.executable, str(SCRIPTS / script), *args], capture_output=True,
                           text=True, env=env, cwd=tmp_path, timeout=900)
