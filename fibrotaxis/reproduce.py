@@ -14,10 +14,15 @@ from .output import say
 from .scene import SceneError
 from .sweep import Plan, gather, snakemake
 
-__all__ = ["PAPER", "QUICK", "parser", "plan", "execute", "compare", "ratio_percent"]
+__all__ = ["PAPER", "QUICK", "parser", "plan", "execute", "compare", "ratio_percent",
+           "printed_agrees"]
 
 #: what the paper reports in its text and captions (Bhopalam, Bueno & Gomez), per figure
 PAPER = {
+    "fig2_3d": {"numbers": {"Oh": "14.67", "eta_hat": "7.6e4", "Cn": "0.125", "Pe": "906.52",
+                            "zeta": "0.058", "Upsilon": "3.77e4"},
+                "direction": "+x", "ridges": "larger deformation on the left triple line",
+                "symmetry": "symmetric about the x-y mid-plane"},
     "fig3": {"direction": "+x", "alpha_variation_percent": 1.0,
              "time_to_right_end_s": 6.0,
              "ridges": "left triple point displaced much more than the right"},
@@ -98,6 +103,18 @@ def execute(p: Plan, jobs: int) -> list[dict]:
     return rows
 
 
+def printed_agrees(value: float, printed: str) -> bool:
+    """Whether `value` rounds to a number the paper prints as `printed`: within one unit of its
+    last printed digit, or 1e-3 relative (the captions round loosely: Oh recomputes to 14.663
+    where they print 14.67)."""
+    mantissa = printed.lower().split("e")[0]
+    digits = len(mantissa.split(".")[1]) if "." in mantissa else 0
+    exponent = int(printed.lower().split("e")[1]) if "e" in printed.lower() else 0
+    unit = 10.0 ** (exponent - digits)
+    target = float(printed)
+    return abs(value - target) <= max(unit, 1e-3 * abs(target))
+
+
 def ratio_percent(a: float, b: float) -> float:
     """How much a exceeds b, in percent (the paper's "% more")."""
     return (a / b - 1.0) * 100.0 if b else math.nan
@@ -125,6 +142,7 @@ def compare(title: str, lines: list[tuple], out: Path | None = None, run=None) -
                        "follow_interface": num.get("follow_interface", False),
                        "t_end_s": run.summary["t_end_s"], "dofs": run.summary["dofs"],
                        "status": run.status}
+        Path(out).mkdir(parents=True, exist_ok=True)
         (Path(out) / "claims.json").write_text(json.dumps(
             {"title": title, "setting": setting, "claims": rows}, indent=2) + "\n")
     return rows

@@ -1,0 +1,67 @@
+"""Fig. 2: 3D fibrotaxis, a droplet (θ = 120°) on a fiber-reinforced prism (β = 60°).
+
+    python scripts/fig2.py [--eps 20e-6] [--resolution coarse] [--out results/fig2] [--quick]
+                           [--run [--t-end 1.38] [--ranks K]]
+
+Prints the scene's dimensionless numbers against the caption's, builds the 3D mesh and the
+problem at the requested setting and reports their size. The 3D run needs the iterative solver
+of the 3D issue: with the direct solver it does not fit on a 2-core, 24 GB machine even at the
+coarsest setting (eps = 80 um, h = eps/2: 313k dofs, > 15.6 GB and > 8 min into the first
+factorisation when stopped; docs/results.md). So the run is made only with --run (a bigger
+machine or a cluster, --ranks K); it then reports the direction and the two ridges. --quick:
+the coarsest setting, no run.
+"""
+
+import sys
+
+from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
+from fibrotaxis import reproduce as R
+
+#: the measured direct-solver point: 312,807 dofs, still factorising at 15.6 GB (2026-12-15)
+LU_DOFS, LU_GB = 312_807, 15.6
+COARSEST_EPS = 80e-6
+
+
+def main(argv=None) -> int:
+    p = R.parser("fig2", __doc__, follow=False)
+    p.set_defaults(resolution="coarse")
+    p.add_argument("--run", action="store_true", help="make the 3D run (needs far more memory "
+                   "than this machine has with the direct solver)")
+    args = p.parse_args(argv)
+    if args.quick:
+        args.eps = args.eps or COARSEST_EPS
+    plan = R.plan(args, "fig2_3d")
+    scene = plan.scenes["base"]
+    from fibrotaxis.parameters import dimensionless
+    numbers = dimensionless(scene).eight()
+    paper = R.PAPER["fig2_3d"]
+    lines = [(name, f"{numbers[name]:.5g}", printed, R.printed_agrees(numbers[name], printed))
+             for name, printed in paper["numbers"].items()]
+    from fibrotaxis.problem import build
+    problem = build(scene)
+    mesh = problem.mesh
+    cells = mesh.topology.index_map(3).size_global
+    R.say(f"fig2_3d at eps = {scene['numerics']['eps'] * 1e6:g} um, {scene['numerics']['resolution']}: "
+          f"{cells} cells, {problem.dofs} dofs")
+    if not args.run:
+        # LU fill in 3D grows about as N^(4/3) (nested dissection): the measured point scaled
+        need = LU_GB * (problem.dofs / LU_DOFS) ** (4 / 3)
+        R.say(f"not run: the direct solver needs more than ~{need:.0f} GB here (measured: "
+              f"> {LU_GB:g} GB at {LU_DOFS} dofs); pass --run on a machine that has it")
+        lines += [(claim, "not run", paper[claim]) for claim in ("direction", "ridges", "symmetry")]
+        R.compare("fig2_3d (not run: the mesh and the numbers only)", lines, args.out)
+        return 0
+    R.execute(plan, args.jobs)
+    run = plan.runs()["base"]
+    s, series = run.summary, run.series()
+    v, uy_L, uy_R = s["velocity_um_per_s"], series["uy_L_um"][-1], series["uy_R_um"][-1]
+    lines += [("direction", "+x" if v > 0 else "-x", paper["direction"], v > 0),
+              ("u_y(L) / u_y(R) at the end", f"{uy_L / uy_R:.3g}", paper["ridges"], uy_L > uy_R),
+              ("symmetry about the mid-plane", "not measured", paper["symmetry"])]
+    R.compare(f"fig2_3d ({run.status}; t = {s['t_end_s']:.3g} s, {s['dofs']} dofs)", lines,
+              args.out, run)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
