@@ -20,7 +20,7 @@ TINY = {
     "compare_runs.py": (["{runs}", "{runs}"], "largest relative difference 0;"),
     "convergence.py": (["time", "--scene", "rigid_droplet", "--t-end", "2e-4", "--fixed", "1e-4",
                         "--tolerances", "1e-1", "--out", "{out}"], "work_precision.png"),
-    "fig2.py": (["--quick", "--out", "{out}"], "Pe                 906.52  agrees"),
+    "fig2.py": (["--quick", "--out", "{out}"], "906.52  agrees   906.52"),
     "fig3.py": (["--quick", "--out", "{out}"], "fig3.png"),
     "fig4.py": (["--quick", "--out", "{out}"], "fig4.png"),
     "fig5.py": (["--quick", "--out", "{out}"], "fig5.png"),
