@@ -23,7 +23,8 @@ a fast variable slaved to the slow ones, whose transients the integrator damps).
 
 The step is accepted when err ≤ tol, and the next one is chosen by a PI controller
 (Gustafsson 1991): Δt_{n+1} = Δt_n · s · (tol/err_n)^{0.7/q} (err_{n−1}/err_n)^{0.4/q}, the
-factor bounded to [1/5, 2] (and to ≤ 1 after a slow Newton solve). A rejected step is redone
+factor bounded to [1/5, 2], and to ≤ `slow_newton`/its after a solve of its ≥ `slow_newton`
+Newton iterations (no growth at `slow_newton`, a shrink beyond). A rejected step is redone
 from the restored state at t_n with Δt · max(1/5, s (tol/err)^{1/q}).
 
 Either way a failed Newton solve (or a converged one whose state a `guard` rejects) is redone
@@ -101,7 +102,7 @@ class Adaptive:
     safety: float = 0.9
     grow: float = 2.0
     shrink: float = 0.2
-    slow_newton: int = 8          # no growth after a solve this slow
+    slow_newton: int = 8          # no growth after a solve this slow, shrink after a slower one
     scales: tuple | None = None   # natural scale A of each differential field (default 0)
     adaptive = True
 
@@ -137,7 +138,9 @@ class Adaptive:
         self.err_prev = e
         factor = min(max(factor, self.shrink), self.grow)
         if newton_its >= self.slow_newton:
-            factor = min(factor, 1.0)
+            # Newton's iterations per unit time are lowest at moderate steps: a slow solve caps
+            # the next step, in proportion to its excess over `slow_newton`
+            factor = min(factor, max(self.slow_newton / newton_its, self.shrink))
         return min(max(h * factor, self.dt_min), self.dt_max)
 
     def rejected(self, h, err) -> float:

@@ -111,3 +111,13 @@ def test_a_solver_that_always_fails_stops_cleanly_keeping_the_last_good_state():
 def test_bad_controller_settings_are_refused(kwargs):
     with pytest.raises(ValueError):
         Adaptive(**dict(dict(dt0=1e-3), **kwargs))
+
+
+@pytest.mark.parametrize("its, factor", [(4, 2.0), (7, 2.0), (8, 1.0), (12, 8 / 12), (16, 0.5),
+                                         (80, 0.2)])
+def test_a_slow_newton_solve_caps_the_next_step(its, factor):
+    """An error far below the tolerance would double the step; a solve of `slow_newton` (8)
+    iterations holds it, a slower one shrinks it by 8/its (not below the shrink bound 1/5)."""
+    policy = Adaptive(dt0=1e-3, tol=1e-2)
+    policy.order = 3
+    assert policy.accepted(1e-3, 1e-6, its) == pytest.approx(1e-3 * factor, rel=1e-12)
