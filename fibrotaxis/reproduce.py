@@ -61,6 +61,9 @@ def parser(figure: str, doc: str, follow: bool = True) -> argparse.ArgumentParse
     p.add_argument("--ranks", type=int, default=1, help="MPI ranks per run")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="any further scene override (repeatable)")
+    p.add_argument("--grid", dest="grid", action="append", default=[], metavar="KEY=V1,V2,...",
+                   help="sweep these values of KEY instead of the scene's grid (repeatable: "
+                        "their product), e.g. --grid fibers.k1=1e3,6e3")
     p.set_defaults(follow=follow)
     return p
 
@@ -68,9 +71,11 @@ def parser(figure: str, doc: str, follow: bool = True) -> argparse.ArgumentParse
 def plan(args, scene: str, grid: dict | None = None, quick_grid: dict | None = None) -> Plan:
     """The runs behind a figure: `scene` at each point of `grid` (None: the scene's own sweep,
     or one run), with the command line's settings; `quick_grid` replaces the grid at --quick."""
+    if args.grid:
+        grid = _grid(args.grid)
     if args.quick:
         sets, t_end = list(QUICK["set"]), QUICK["t_end"]
-        grid = quick_grid if quick_grid is not None else grid
+        grid = quick_grid if quick_grid is not None and not args.grid else grid
     else:
         sets = [f"numerics.resolution={args.resolution}"]
         if args.follow:
@@ -86,6 +91,16 @@ def plan(args, scene: str, grid: dict | None = None, quick_grid: dict | None = N
     except SceneError as err:  # before any run, as `fibrotaxis run` does: one line, status 2
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)
+
+
+def _grid(items: list[str]) -> dict:
+    """--grid KEY=V1,V2 options as a sweep grid (values read as TOML, bare words as strings)."""
+    from .scene import parse_override
+    grid = {}
+    for item in items:
+        key, _, values = item.partition("=")
+        grid[key] = [parse_override(f"{key}={v}")[1] for v in values.split(",")]
+    return grid
 
 
 def execute(p: Plan, jobs: int) -> list[dict]:
