@@ -58,6 +58,12 @@ class Plan:
 
     def __post_init__(self):
         self.out = Path(self.out).resolve()
+        if Path(self.scene).is_file():   # Snakemake runs the points from another directory
+            self.scene = str(Path(self.scene).resolve())
+        if not (isinstance(self.ranks, int) and self.ranks >= 1):
+            raise SceneError(f"sweep 'ranks' = {self.ranks!r}: must be an integer >= 1")
+        if self.t_end is not None and not self.t_end > 0:
+            raise SceneError(f"sweep 't_end' = {self.t_end!r}: must be > 0 (seconds)")
         base = load(self.scene, self.set)  # a wrong key or value stops here, before any run
         if self.grid is None:
             points = base.sweep_points() if base["sweep"]["grid"] else [{}]

@@ -48,6 +48,9 @@ def test_wrong_input_is_refused_before_any_run(tmp_path, kwargs, message):
     assert not (tmp_path / "x").exists()
     with pytest.raises(SceneError, match="unknown key"):
         Plan.from_config({"scene": "fig6a", "out": str(tmp_path), "ranks_": 2})
+    for bad in ({"ranks": 0}, {"t_end": -1.0}):
+        with pytest.raises(SceneError, match=list(bad)[0]):
+            Plan("fig6a", tmp_path, **bad)
 
 
 def test_commands_fresh_resumed_and_on_several_ranks(tmp_path):
