@@ -26,10 +26,12 @@ C_RANGE = (-0.25, 1.25)
 
 
 class StateGuard:
-    """`guard()` → None, or why the attempted state y_{n+1} of `problem` is not admissible."""
+    """`guard()` → None, or why the attempted state y_{n+1} of `problem` is not admissible.
+    `last`: what the last call measured (the range of c, the smallest det F)."""
 
     def __init__(self, problem):
         self.problem = problem
+        self.last = {}
         V = problem.fields.W
         self.n_owned = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
         self.comm = problem.mesh.comm
@@ -64,6 +66,7 @@ class StateGuard:
             values = y[self.c]
             lo = self.comm.allreduce(values.min(initial=np.inf), op=MPI.MIN)
             hi = self.comm.allreduce(values.max(initial=-np.inf), op=MPI.MAX)
+            self.last.update(c_min=float(lo), c_max=float(hi))
             if lo < C_RANGE[0] or hi > C_RANGE[1]:
                 return (f"the phase field left [{C_RANGE[0]:g}, {C_RANGE[1]:g}]: c from "
                         f"{lo:.3g} to {hi:.3g}")
@@ -78,6 +81,7 @@ class StateGuard:
         k = int(np.argmin(J)) if len(J) else -1
         local = (J[k], self.comm.rank, k) if k >= 0 else (np.inf, self.comm.rank, -1)
         worst, rank, k = min(self.comm.allgather(local))
+        self.last["min_det_F"] = float(worst)
         if worst > J_MIN:
             return None
         where = None

@@ -111,9 +111,12 @@ class _Run:
         steady = self.problem.steady
         self.policy = None if steady else P.time_policy(self.problem)
         self.dt_next, self.checkpointed = None, None
+        #: the guard's measures, their extremes over the accepted states (summary.json)
+        self.extremes = {}
         if restart is not None:
             vars(self.policy).update(restart.state["policy"])
             self.dt_next = restart.state["dt_next"]
+            self.extremes = restart.state.get("extremes", {})
         self.schedule = None if steady else checkpoint.Schedule(
             scene["outputs"]["checkpoint_every"], scene["outputs"]["checkpoint_wall_s"], comm)
         mesh = self.problem.mesh
@@ -126,6 +129,9 @@ class _Run:
         checkpoint when due."""
         self.outputs(self.recorder(result, step))
         self.dt_next = step.next_dt
+        for key, value in self.guard.last.items():   # the guard last judged this state
+            pick = max if key == "c_max" else min
+            self.extremes[key] = pick(self.extremes.get(key, value), value)
         rebuilt = None
         if self.follower is not None and self.follower.due(self.problem):
             rebuilt = self._remesh()
@@ -154,7 +160,7 @@ class _Run:
         integrator, arrays = checkpoint.split(self.problem.ga.state())
         arrays["partition_offsets"], arrays["partition_cells"] = self.problem.meshdata.partition
         state = {"integrator": integrator, "policy": dict(vars(self.policy)),
-                 "dt_next": self.dt_next, "t_end": self.t_end,
+                 "dt_next": self.dt_next, "t_end": self.t_end, "extremes": dict(self.extremes),
                  "recorder": self.recorder.state(), "outputs": self.outputs.state(),
                  "remeshes": list(self.follower.events) if self.follower else [],
                  "spec": self.problem.meshdata.spec,
@@ -257,6 +263,7 @@ def _execute(run, out: Path, progress: bool) -> dict:
         "versions": output.versions(),
         "status": status,
         "dofs": problem.dofs,
+        "extremes": run.extremes,
         "remeshes": [{**e, "t": e["t"] * dimless.time} for e in run.follower.events]
         if run.follower else [],
     }
