@@ -67,6 +67,8 @@ class StateGuard:
             lo = self.comm.allreduce(values.min(initial=np.inf), op=MPI.MIN)
             hi = self.comm.allreduce(values.max(initial=-np.inf), op=MPI.MAX)
             self.last.update(c_min=float(lo), c_max=float(hi))
+            if hi < 0.5:
+                return f"the droplet dissolved: c < 1/2 everywhere (at most {hi:.3g})"
             if lo < C_RANGE[0] or hi > C_RANGE[1]:
                 return (f"the phase field left [{C_RANGE[0]:g}, {C_RANGE[1]:g}]: c from "
                         f"{lo:.3g} to {hi:.3g}")

@@ -29,7 +29,9 @@ __all__ = ["Plan", "point_name", "run_point", "gather", "snakemake", "COLUMNS"]
 #: the gathered per-run numbers (sweep.csv), after the swept keys
 COLUMNS = ["status", "velocity_um_per_s", "travel_um", "uy_L_um", "uy_R_um", "alpha_L_deg",
            "alpha_R_deg", "zeta", "steps", "rejected_steps", "newton_iterations", "wall_s", "dofs",
-           "t_end_s"]
+           "t_end_s", "mass_drift_rel", "energy_increase_max", "min_det_F", "c_min", "c_max"]
+#: the columns that come from summary.json's `extremes`
+EXTREMES = ("min_det_F", "c_min", "c_max")
 
 
 def point_name(overrides: dict) -> str:
@@ -45,13 +47,15 @@ def point_name(overrides: dict) -> str:
 class Plan:
     """What to run: `scene` (a built-in name or a TOML path) with the overrides `set` (a list
     of "key=value"), at each point of `grid` (dotted key → values; None: the scene's own
-    `[sweep.grid]`, or the scene alone where it has none), to `t_end` [s] (None: the scene's),
-    each on `ranks` MPI ranks launched by `launcher` ("{n}" is the rank count)."""
+    `[sweep.grid]`, or the scene alone where it has none) or at each of `cases` (a list of
+    override dicts: points that are no product, e.g. one parameter at a time), to `t_end` [s]
+    (None: the scene's), each on `ranks` MPI ranks launched by `launcher` ("{n}": the count)."""
 
     scene: str
     out: Path
     set: list[str] = field(default_factory=list)
     grid: dict | None = None
+    cases: list | None = None
     t_end: float | None = None
     ranks: int = 1
     launcher: str = "mpirun -n {n}"
@@ -65,7 +69,9 @@ class Plan:
         if self.t_end is not None and not self.t_end > 0:
             raise SceneError(f"sweep 't_end' = {self.t_end!r}: must be > 0 (seconds)")
         base = load(self.scene, self.set)  # a wrong key or value stops here, before any run
-        if self.grid is None:
+        if self.cases is not None:
+            points = [dict(case) for case in self.cases]
+        elif self.grid is None:
             points = base.sweep_points() if base["sweep"]["grid"] else [{}]
         else:
             points = sweep_points({"sweep": {"grid": self.grid}})
@@ -76,7 +82,7 @@ class Plan:
 
     @classmethod
     def from_config(cls, config: dict) -> "Plan":
-        known = {"scene", "out", "set", "grid", "t_end", "ranks", "launcher"}
+        known = {"scene", "out", "set", "grid", "cases", "t_end", "ranks", "launcher"}
         wrong = sorted(set(config) - known)
         if wrong:
             raise SceneError(f"sweep configuration: unknown key(s) {wrong}; allowed {sorted(known)}")
@@ -84,7 +90,7 @@ class Plan:
 
     def config(self) -> dict:
         return {"scene": self.scene, "out": str(self.out), "set": list(self.set),
-                "grid": self.grid, "t_end": self.t_end, "ranks": self.ranks,
+                "grid": self.grid, "cases": self.cases, "t_end": self.t_end, "ranks": self.ranks,
                 "launcher": self.launcher}
 
     def write(self) -> Path:
@@ -167,10 +173,12 @@ def gather(plan: Plan, path: Path | None = None) -> list[dict]:
             row.update({c: _last(series, c) for c in ("uy_L_um", "uy_R_um", "alpha_L_deg",
                                                       "alpha_R_deg")})
             row["zeta"] = s["dimensionless"].get("zeta", float("nan"))
+            row.update({c: s.get("extremes", {}).get(c, float("nan")) for c in EXTREMES})
         rows.append(row)
     path = Path(path) if path else plan.out / "sweep.csv"
     with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        keys = list(dict.fromkeys(k for point in plan.points.values() for k in point))
+        writer = csv.DictWriter(f, fieldnames=["point", *keys, *COLUMNS], restval="")
         writer.writeheader()
         writer.writerows(rows)
     return rows
@@ -186,5 +194,5 @@ def snakemake(plan: Plan, jobs: int = 1, extra=(), snakefile: Path = SNAKEFILE) 
     config = plan.write()
     cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(snakefile), "--configfile",
            str(config), "--directory", str(plan.out), "--cores", str(jobs), "--rerun-incomplete",
-           "--quiet", "all", *extra]
+           "--quiet", "rules", "host", *extra]
     return subprocess.run(cmd).returncode

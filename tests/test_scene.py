@@ -84,6 +84,8 @@ BAD = {
     "negative margin": ({"numerics.remesh_margin": -1.0}, ["numerics.remesh_margin", "> 0"]),
     "relaxes out of the box": ({"droplet.theta0_deg": 90.0, "wetting.theta_deg": 10.0},
                                ["droplet.theta0_deg", "wetting.theta_deg", "relaxed"]),
+    "cap thinner than eps": ({"wetting.theta_deg": 20.0, "droplet.theta0_deg": 20.0},
+                             ["droplet.theta0_deg", "numerics.eps", "dissolve"]),
     "bad sweep point": ({"sweep.grid": {"solid.nu": [0.25, 0.7]}}, ["sweep point", "solid.nu"]),
     "bad sweep key": ({"sweep.grid": {"solid.G": [1.0]}}, ["sweep.grid", "solid.G"]),
 }

@@ -7,6 +7,7 @@ key, the value and what is allowed.
 from __future__ import annotations
 
 import itertools
+import math
 from typing import Any
 
 from fibrotaxis.geometry import (MIN_POINTS_PER_EPS, THETA0_WITHOUT_WETTING_DEG, cap_extent,
@@ -296,6 +297,31 @@ def _relaxed_cap_fits(s: dict) -> None:
              f"it must fit in the box {geo['box']}")
 
 
+#: a cap thinner than this many interface widths dissolves into the diffuse interface: across a
+#: film of thickness d the tanh profile's largest c is about tanh(d/ε) (< 1/2 below d = 0.55 ε);
+#: measured: θ = 15° at ε = 40 µm (height 0.14 ε) dissolves within a few steps (scripts/stability.py)
+MIN_CAP_HEIGHT_PER_EPS = 1.0
+
+
+def _droplet_thick(s: dict) -> None:
+    """A cap on the surface, as started and as relaxed to its contact angle, is at least
+    MIN_CAP_HEIGHT_PER_EPS interface widths high."""
+    if "droplet" not in s or s["droplet"]["y0"] is not None:
+        return
+    d, eps = s["droplet"], s["numerics"]["eps"]
+    shapes = [(d["R"], d["theta0_deg"], "droplet.theta0_deg")]
+    if "wetting" in s and s["wetting"]["theta_deg"] != d["theta0_deg"]:
+        theta = s["wetting"]["theta_deg"]
+        shapes.append((relaxed_radius(d["R"], d["theta0_deg"], theta, len(s["geometry"]["box"])),
+                       theta, "wetting.theta_deg"))
+    for R, theta, key in shapes:
+        height = R * (1 - math.cos(math.radians(theta)))
+        if height < MIN_CAP_HEIGHT_PER_EPS * eps:
+            fail(f"'{key}' = {theta:g}: the cap of radius {R:g} is {height:.3g} high, less than "
+                 f"{MIN_CAP_HEIGHT_PER_EPS:g} x 'numerics.eps' = {eps:g}: the phase field would "
+                 f"dissolve it; lower eps or enlarge 'droplet.R'")
+
+
 def _droplet_path(s: dict) -> None:
     """The droplet's path is an x range inside the box."""
     if "droplet" not in s or s["droplet"]["path"] is None:
@@ -355,5 +381,5 @@ def _static_wetting(s: dict) -> None:
 
 #: the cross-key rules, in the order they are checked (the first failure is reported)
 RULES = (_required_numbers, _time_keys, _channel_keys, _inflow, _tube, _layer_solid, _stiffness,
-         _step_sizes, _resolution, _droplet_fits, _relaxed_cap_fits, _droplet_path,
+         _step_sizes, _resolution, _droplet_fits, _relaxed_cap_fits, _droplet_thick, _droplet_path,
          _follow_interface, _symmetric_mesh, _mesh_motion, _static_wetting)
