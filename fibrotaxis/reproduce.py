@@ -104,14 +104,17 @@ def _grid(items: list[str]) -> dict:
 
 
 def execute(p: Plan, jobs: int) -> list[dict]:
-    """Run what is missing of the plan (Snakemake; finished runs are reused), then gather:
-    one row per point. Exits when Snakemake fails (a run that stops early is a result)."""
+    """Run what is missing of the plan (Snakemake; finished runs are reused; a point that fails
+    does not stop the others), then gather: one row per point. A run that stops early is a
+    result (its row says why); a point that crashed is reported, with its log."""
     say(f"{len(p.points)} run(s) of {p.scene} in {p.out}/runs (finished ones are reused; "
         f"each logs to {p.out}/logs/<point>.log)")
     status = snakemake(p, jobs)
-    if status != 0:
-        sys.exit(f"the sweep failed (Snakemake exit status {status}); logs in {p.out}/logs")
     rows = gather(p)
+    if status != 0:
+        crashed = [r["point"] for r in rows if r["status"] == "running or killed"]
+        say(f"warning: Snakemake exit status {status}: point(s) {', '.join(crashed) or '?'} "
+            f"failed without a summary; see {p.out}/logs")
     for row in rows:
         if row["status"] != "completed":
             say(f"  {row['point']}: {row['status']}")

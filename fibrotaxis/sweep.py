@@ -194,5 +194,6 @@ def snakemake(plan: Plan, jobs: int = 1, extra=(), snakefile: Path = SNAKEFILE) 
     config = plan.write()
     cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(snakefile), "--configfile",
            str(config), "--directory", str(plan.out), "--cores", str(jobs), "--rerun-incomplete",
+           "--keep-going",
            "--quiet", "rules", "host", *extra]
     return subprocess.run(cmd).returncode

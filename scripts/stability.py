@@ -11,7 +11,7 @@ the paper's parameter ranges and beyond (solid, fluid, numerics; fixed steps run
 Each case is a run folder under DIR/runs (a sweep: Snakemake, finished cases reused); the
 table (stability.csv, and printed) gives status, steps, rejected, Newton per step, min det F,
 the c range, the largest energy rise, the mass drift and the wall time. --quick: four cases on
-the coarse mesh for 5 ms (CI).
+the coarse mesh for 5 ms (CI; one of them refused by a scene rule).
 """
 
 import argparse
@@ -51,7 +51,7 @@ CASES = (
         {"solid.E": E, "wetting.theta_deg": 120.0, "droplet.theta0_deg": 120.0,
          "droplet.R": 180e-6}) for E in (2.5e3, 100e3)]
 )
-QUICK_CASES = ("E = 1 kPa", "k1 = 5000 kPa", "theta = 15 deg", "fixed dt = 0.01 s")
+QUICK_CASES = ("E = 1 kPa", "theta = 15 deg", "fixed dt = 0.01 s", "rho_inf = 0")
 
 
 def main(argv=None) -> int:

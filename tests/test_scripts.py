@@ -31,6 +31,8 @@ TINY = {
     "mesh_table.py": (["--scenes", "rigid_droplet", "--resolutions", "coarse"], "rigid_droplet"),
     "paper_claims.py": (["{data}/claims"], "| fig3 | direction | +x | +x | agrees |"),
     "scene_docs.py": (["--check"], ""),
+    # four cases: three complete, the thin cap is refused by a scene rule before any compute
+    "stability.py": (["--quick", "--jobs", "2", "--out", "{out}"], "3 of 4 cases completed"),
     "static_wetting.py": (["--eps", "24e-6", "--t-end", "2e-6", "--stiffer", "10",
                            "--out", "{out}"], "ridges.csv"),
     "turek_hron.py": (["--cases", "cfd1", "--levels", "2", "--table-level", "2",
