@@ -38,39 +38,41 @@ T_END = 0.001 if QUICK else 0.05
 BASE = ["numerics.eps=40e-6", "outputs.fields=false", "outputs.pictures=false"]
 
 # %% [markdown]
-# ## Time: tolerances against a reference
-# The reference is the tightest tolerance; the error of the others is their velocity's
-# distance to it.
+# A study is a sweep of one key; the error of each run is its velocity's distance to the last
+# (most accurate) run's.
 
 # %%
-tolerances = [1e-1, 1e-2] if QUICK else [1e-1, 3e-2, 1e-2, 1e-3, 1e-4]
-time_plan = Plan("fig3", OUT / "time", set=BASE + ["numerics.resolution=coarse" if QUICK else
-                                                   "numerics.resolution=medium"],
-                 grid={"numerics.time_tolerance": tolerances}, t_end=T_END)
-assert snakemake(time_plan, JOBS) == 0
-time_rows = gather(time_plan)
-reference = time_rows[-1]["velocity_um_per_s"]
-for r in time_rows:
-    r["error"] = abs(r["velocity_um_per_s"] - reference) / abs(reference)
-    print(f"tol {r['numerics.time_tolerance']:.0e}: v = {r['velocity_um_per_s']:.5g} um/s, "
-          f"{r['steps']} steps, {r['wall_s']:.0f} s, error {r['error']:.1e}")
+def study(name: str, key: str, values: list, settings: list[str]) -> list[dict]:
+    plan = Plan("fig3", OUT / name, set=BASE + settings, grid={key: values}, t_end=T_END)
+    assert snakemake(plan, JOBS) == 0
+    rows = gather(plan)
+    reference = rows[-1]["velocity_um_per_s"]
+    for r in rows:
+        r["error"] = abs(r["velocity_um_per_s"] - reference) / abs(reference)
+        print(f"{key} = {r[key]}: {r['dofs']} dofs, {r['steps']} steps, "
+              f"v = {r['velocity_um_per_s']:.5g} um/s, {r['wall_s']:.0f} s, error {r['error']:.1e}")
+    return rows
+
+
+# %% [markdown]
+# ## Time: tolerances against a reference
+# The reference is the tightest tolerance.
+
+# %%
+time_rows = study("time", "numerics.time_tolerance",
+                  [1e-1, 1e-2] if QUICK else [1e-1, 3e-2, 1e-2, 1e-3, 1e-4],
+                  ["numerics.resolution=" + ("coarse" if QUICK else "medium")])
 
 # %% [markdown]
 # ## Space: mesh presets
-# h at the interfaces = ε/2 (coarse), ε/3 (medium), ε/4.5 (fine). The velocity converges only
-# where h ≤ ε/4.5 and h ≤ 1.3 √(M η₁) (docs/results.md, "Convergence in h").
+# h at the interfaces = ε/2 (coarse), ε/3 (medium), ε/4.5 (fine); the reference is the finest.
+# The velocity converges only where h ≤ ε/4.5 and h ≤ 1.3 √(M η₁) (docs/results.md,
+# "Convergence in h").
 
 # %%
-presets = ["coarse", "medium"] if QUICK else ["coarse", "medium", "fine"]
-mesh_plan = Plan("fig3", OUT / "mesh", set=BASE + [f"numerics.time_tolerance={1e-1 if QUICK else 1e-2}"],
-                 grid={"numerics.resolution": presets}, t_end=T_END)
-assert snakemake(mesh_plan, JOBS) == 0
-mesh_rows = gather(mesh_plan)
-finest = mesh_rows[-1]["velocity_um_per_s"]
-for r in mesh_rows:
-    r["error"] = abs(r["velocity_um_per_s"] - finest) / abs(finest)
-    print(f"{r['numerics.resolution']:>7}: {r['dofs']} dofs, v = {r['velocity_um_per_s']:.5g} um/s, "
-          f"{r['wall_s']:.0f} s, distance to the finest {r['error']:.1e}")
+mesh_rows = study("mesh", "numerics.resolution",
+                  ["coarse", "medium"] if QUICK else ["coarse", "medium", "fine"],
+                  [f"numerics.time_tolerance={1e-1 if QUICK else 1e-2}"])
 
 # %% [markdown]
 # ## Work against precision
@@ -91,6 +93,5 @@ fig.savefig(OUT / "work_precision.png", dpi=120)
 # largest energy rise, the energy budget's residual and h/ε at the contact lines.
 
 # %%
-first = next(iter(time_plan.points))
-summary = json.loads((time_plan.folder(first) / "summary.json").read_text())
+summary = json.loads((OUT / "time" / "runs" / time_rows[0]["point"] / "summary.json").read_text())
 print(json.dumps(summary["error"], indent=2))
