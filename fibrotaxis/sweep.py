@@ -16,6 +16,7 @@ import shlex
 import shutil
 import subprocess
 import sys
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -104,8 +105,9 @@ class Plan:
         return self.out / "runs" / name
 
     def scene_text(self, name: str) -> str:
-        """The point's scene as it will run (what a rerun is triggered by)."""
-        return tomli_w.dumps(self.scenes[name].as_toml_dict())
+        """The point's scene as it will run, but for its `[outputs]` (what it writes and how
+        often it checkpoints do not change the result): what a rerun is triggered by."""
+        return _results_text(self.scenes[name].as_toml_dict())
 
     def runs(self) -> dict[str, RunData]:
         """The points' run folders that exist."""
@@ -125,6 +127,10 @@ class Plan:
                       "--out", str(self.folder(name)), *t_end]
 
 
+def _results_text(scene: dict) -> str:
+    return tomli_w.dumps({k: v for k, v in scene.items() if k != "outputs"})
+
+
 def _toml_value(value) -> str:
     return tomli_w.dumps({"v": value})[4:].strip()
 
@@ -136,7 +142,7 @@ def run_point(plan: Plan, name: str, log: Path | None = None) -> int:
     sweep), anything else a failure."""
     folder = plan.folder(name)
     same = (folder / "scene.toml").is_file() and (folder / "checkpoint.json").is_file() and \
-        (folder / "scene.toml").read_text() == plan.scene_text(name)
+        _results_text(tomllib.loads((folder / "scene.toml").read_text())) == plan.scene_text(name)
     if folder.exists() and not same:
         shutil.rmtree(folder)
     cmd = plan.command(name, restart=same)

@@ -34,6 +34,11 @@ def test_the_plan_of_fig6a_is_its_77_point_grid(tmp_path):
     assert Plan("fig3", tmp_path).points == {"base": {}}          # no grid: the scene alone
     two = Plan("fig6a", tmp_path, grid={"fibers.beta_deg": [60.0, 120.0]})
     assert list(two.points) == ["beta_deg-60", "beta_deg-120"]
+    # what a run writes and how often it checkpoints do not make it another run; its physics does
+    quiet = Plan("fig6a", tmp_path, set=["outputs.every=100", "outputs.checkpoint_every=5"],
+                 grid={"fibers.beta_deg": [60.0, 120.0]})
+    assert quiet.scene_text("beta_deg-60") == two.scene_text("beta_deg-60")
+    assert two.scene_text("beta_deg-60") != two.scene_text("beta_deg-120")
 
 
 @pytest.mark.parametrize("kwargs, message", [
