@@ -83,7 +83,8 @@ def G_yy_layer(k, h: float, E: float, nu: float, base: str = "bonded"):
     tx = mu * (top[:, 2, :] + 1j * kk[:, None] * top[:, 1, :])
     ty = (lam + 2 * mu) * top[:, 3, :] + lam * 1j * kk[:, None] * top[:, 0, :]
     T = np.stack([tx, ty], axis=1)                            # tractions per unit unknown
-    a = np.linalg.solve(T, np.broadcast_to(np.array([0.0, 1.0], dtype=complex), (kk.size, 2)))
+    rhs = np.broadcast_to(np.array([0.0, 1.0], dtype=complex), (kk.size, 2))
+    a = np.linalg.solve(T, rhs[..., None])[..., 0]      # a stack of 2-vectors (numpy 1 and 2)
     out[deep] = np.einsum("nj,nj->n", top[:, 1, :], a).real
     return out
 
