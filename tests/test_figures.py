@@ -75,7 +75,7 @@ def folder(tmp_path_factory):
 
 def test_the_drawn_droplet_is_the_cap(folder):
     run = RunData(folder)
-    (t, outline), (_, surface) = run.point_sets("droplet")[0], run.point_sets("interface")[0]
+    (_, outline), (_, surface) = run.point_sets("droplet")[0], run.point_sets("interface")[0]
     poly = F.outline_polygon(outline, surface)
     x, y = poly[:, 0], poly[:, 1]
     area = 0.5 * abs(np.dot(x[:-1], y[1:]) - np.dot(x[1:], y[:-1]))

@@ -4,7 +4,6 @@ resumed from its checkpoint), the gathering, and Snakemake's view of it (dry run
 with the SLURM profile). A real 2-point sweep runs in tests/test_scripts.py (fig6a --quick)."""
 
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path

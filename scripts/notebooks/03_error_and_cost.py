@@ -27,7 +27,6 @@ import os
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-import numpy as np
 
 from fibrotaxis.sweep import Plan, gather, snakemake
 
