@@ -70,13 +70,11 @@ def mesh_picture(meshdata, path: str | Path, title: str = "") -> Path:
     return path
 
 
-#: the deformation drawn in final.png, times u: the ridges (a few µm on a 50 µm layer) show
-MAGNIFY = 10.0
-
-
-def final_state_picture(problem, path, magnify: float = MAGNIFY, fibers=()) -> Path:
-    """The paper's view of a run: the mesh deformed by `magnify` × u, the fluid coloured by c,
-    the solid by u_y, the c = 1/2 iso-line, the fiber directions as arrows (serial)."""
+def final_state_picture(problem, path, magnify: float = 1.0, fibers=()) -> Path:
+    """The state of a run on its deformed mesh: displaced by `magnify` × u (default: true
+    scale; magnifying the whole picture would make the c = 1/2 line overhang a high ridge: the
+    ridges are drawn magnified in droplet.png's insets, solid only), the fluid coloured by c, the
+    solid by u_y, the c = 1/2 iso-line, the fiber directions as arrows (serial)."""
     import pyvista
     from dolfinx import fem
 
@@ -108,7 +106,8 @@ def final_state_picture(problem, path, magnify: float = MAGNIFY, fibers=()) -> P
     if deformable:
         solid = grid.extract_cells(np.flatnonzero(marker == T.SOLID))
         plotter.add_mesh(solid, scalars="u_y", cmap="coolwarm", show_scalar_bar=True,
-                         scalar_bar_args=dict(bar, title=f"u_y [um] (drawn x{magnify:g})",
+                         scalar_bar_args=dict(bar, title="u_y [um]" + (
+                             f" (drawn x{magnify:g})" if magnify != 1 else ""),
                                               position_x=0.55))
     plotter.add_mesh(fluid.contour([0.5], scalars="c"), color="black", line_width=3)
     spec = problem.meshdata.spec

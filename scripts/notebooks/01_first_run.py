@@ -72,7 +72,7 @@ print(f"velocity {summary['velocity_um_per_s']:+.3g} um/s, mass drift {summary['
 
 # %% [markdown]
 # ## What the folder holds
-# The fields (pyvista, drawn by the run: `final.png`, deformation ×10) and the figures drawn
+# The fields (pyvista, drawn by the run: `final.png`, true scale) and the figures drawn
 # from the folder's files alone (`fibrotaxis plot DIR` redraws them anywhere).
 
 # %%
