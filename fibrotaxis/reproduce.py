@@ -112,9 +112,10 @@ def execute(p: Plan, jobs: int) -> list[dict]:
     status = snakemake(p, jobs)
     rows = gather(p)
     if status != 0:
-        crashed = [r["point"] for r in rows if r["status"] == "running or killed"]
-        say(f"warning: Snakemake exit status {status}: point(s) {', '.join(crashed) or '?'} "
-            f"failed without a summary; see {p.out}/logs")
+        crashed = [r["point"] for r in rows if r["status"] in ("running or killed", "not run")]
+        say(f"warning: Snakemake exit status {status} (its message is above)"
+            + (f"; without a summary: {', '.join(crashed)} (logs in {p.out}/logs)" if crashed else
+               "; every point has its summary: what is drawn is complete"))
     for row in rows:
         if row["status"] != "completed":
             say(f"  {row['point']}: {row['status']}")

@@ -16,6 +16,8 @@ from fibrotaxis import figures as F
 from fibrotaxis import reproduce as R
 
 K1 = "fibers.k1"
+#: the paper's plateau: judged only where the sweep reaches it (its Fig. 6B flattens from ~35 kPa)
+PLATEAU_K1 = 35e3
 
 
 def at(rows, key, value):
@@ -48,7 +50,8 @@ def main(argv=None) -> int:
          abs(rise / paper["rise_1_to_6_kPa_percent"] - 1) < 0.25 if rise is not None else None),
         (f"v at the largest k1 ({top[K1] / 1e3:g} kPa) [um/s]" if top else "plateau", fmt(top),
          f"plateau near {plateau:g} (10 %)",
-         abs(top["velocity_um_per_s"] / plateau - 1) < 0.1 if top else None)],
+         abs(top["velocity_um_per_s"] / plateau - 1) < 0.1 if top and top[K1] >= PLATEAU_K1
+         else None)],
               args.out, plan.runs()[done[0]["point"]] if done else None)
     R.say(f"\n{args.out / 'fig6b.png'}, {args.out / 'fig6b.csv'}")
     return 0

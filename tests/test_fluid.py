@@ -7,6 +7,7 @@ import pytest
 
 from fibrotaxis import fluid_verification as FV
 from fibrotaxis import scene
+from fibrotaxis.scene import SceneError
 from fibrotaxis.run import run_scene
 from fibrotaxis import observables as O, problem as P
 from fibrotaxis.stepping import StepFailure, step
@@ -64,12 +65,16 @@ def test_sessile_droplet_relaxes_to_its_contact_angle(theta):
     assert r.mass_drift < 1e-10 and r.energy_increase < 1e-8
 
 
-@pytest.mark.parametrize("theta", [15.0, 165.0])
+@pytest.mark.parametrize("theta", [45.0, 165.0])
 def test_extreme_angles_and_a_huge_time_step_end_cleanly(theta):
-    """θ = 15°, 165°, η̂ = 7.6e4, Δt 100× the paper's: the run completes or stops with a
-    StepFailure naming the time, and the state it keeps is finite."""
-    problem = FV.build("rigid_droplet", {"wetting.theta_deg": theta, "numerics.dt": 2.5e-3,
-                                         "numerics.eps": 40e-6})
+    """θ = 45°, 165°, η̂ = 7.6e4, Δt 100× the paper's, ε = 40 µm: the run completes or stops
+    with a StepFailure naming the time, and the state it keeps is finite. Flatter caps are
+    refused before any compute: at 30° a cap of R = 160 µm is 21 µm high, below ε (the phase
+    field would dissolve it; at 15° a coupled run did, scripts/stability.py)."""
+    overrides = {"numerics.dt": 2.5e-3, "numerics.eps": 40e-6}
+    with pytest.raises(SceneError, match="theta0_deg.*dissolve"):
+        scene.load("rigid_droplet", dict(overrides, **{"wetting.theta_deg": 30.0}))
+    problem = FV.build("rigid_droplet", dict(overrides, **{"wetting.theta_deg": theta}))
     try:
         FV.run(problem, 20 * problem.dimless.steps.dt)
     except StepFailure as err:
