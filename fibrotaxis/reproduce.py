@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from decimal import Decimal
 import math
 import sys
 from pathlib import Path
@@ -15,7 +16,7 @@ from .scene import SceneError
 from .sweep import Plan, gather, snakemake
 
 __all__ = ["PAPER", "QUICK", "parser", "plan", "execute", "compare", "ratio_percent",
-           "printed_agrees"]
+           "printed_agrees", "printed_tolerance"]
 
 #: what the paper reports in its text and captions (Bhopalam, Bueno & Gomez), per figure
 PAPER = {
@@ -122,16 +123,16 @@ def execute(p: Plan, jobs: int) -> list[dict]:
     return rows
 
 
+def printed_tolerance(text: str) -> float:
+    """One unit of the last digit the paper prints in `text`, or 1e-3 relative, whichever is
+    larger (the captions round loosely: Oh recomputes to 14.663 where they print 14.67)."""
+    unit = float(Decimal(1).scaleb(Decimal(text).as_tuple().exponent))
+    return max(unit, 1e-3 * abs(float(text)))
+
+
 def printed_agrees(value: float, printed: str) -> bool:
-    """Whether `value` rounds to a number the paper prints as `printed`: within one unit of its
-    last printed digit, or 1e-3 relative (the captions round loosely: Oh recomputes to 14.663
-    where they print 14.67)."""
-    mantissa = printed.lower().split("e")[0]
-    digits = len(mantissa.split(".")[1]) if "." in mantissa else 0
-    exponent = int(printed.lower().split("e")[1]) if "e" in printed.lower() else 0
-    unit = 10.0 ** (exponent - digits)
-    target = float(printed)
-    return abs(value - target) <= max(unit, 1e-3 * abs(target))
+    """Whether `value` is a number the paper prints as `printed` (`printed_tolerance`)."""
+    return abs(value - float(printed)) <= printed_tolerance(printed)
 
 
 def ratio_percent(a: float, b: float) -> float:

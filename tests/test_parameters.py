@@ -1,18 +1,12 @@
 """SI scenes → the paper's dimensionless numbers, against every number its captions print."""
 
 import math
-from decimal import Decimal
 
 import pytest
 
 from fibrotaxis import parameters, scene
 from fibrotaxis.parameters import dimensionless
-
-
-def printed_tolerance(text: str) -> float:
-    """One unit of the last printed digit, or 1e-3 relative, whichever is larger."""
-    unit = float(Decimal(1).scaleb(Decimal(text).as_tuple().exponent))
-    return max(unit, 1e-3 * abs(float(text)))
+from fibrotaxis.reproduce import printed_tolerance
 
 
 def test_printed_tolerance():
