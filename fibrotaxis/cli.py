@@ -4,8 +4,9 @@
     fibrotaxis params SCENE [--set k=v ...] [--json]
     fibrotaxis mesh SCENE --out DIR [--set k=v ...] [--resolution coarse|medium|fine|finest]
     fibrotaxis run SCENE [--set k=v ...] [--out DIR] [--t-end SECONDS] [--resolution ...]
-                   [--checkpoint-every N]
-    fibrotaxis run --restart DIR [--t-end SECONDS]  continue a run from its last checkpoint
+                   [--checkpoint-every N] [--max-wall SECONDS]
+    fibrotaxis run --restart DIR [--t-end SECONDS] [--max-wall SECONDS]
+                                                   continue a run from its last checkpoint
     fibrotaxis plot DIR [DIR ...]                  redraw a run's pictures from its files
 
 SCENE is a built-in name or a path to a TOML file. A scene that cannot be run is reported in one
@@ -121,6 +122,8 @@ def contact_line_warning(scene) -> str | None:
 
 
 def cmd_run(args) -> int:
+    if args.max_wall is not None and not args.max_wall > 0:
+        raise SceneError(f"--max-wall = {args.max_wall!r}: must be > 0 (seconds of wall time)")
     if args.restart:
         return _restart(args)
     if args.scene is None:
@@ -138,7 +141,7 @@ def cmd_run(args) -> int:
     warning = contact_line_warning(scene)
     if warning:
         output.say(warning)
-    return _report(scene, run_scene(scene, out, args.t_end), out)
+    return _report(scene, run_scene(scene, out, args.t_end, max_wall_s=args.max_wall), out)
 
 
 def _restart(args) -> int:
@@ -148,12 +151,12 @@ def _restart(args) -> int:
                                       ("--checkpoint-every", args.checkpoint_every)) if value]
     if given:
         raise SceneError(f"--restart continues the run as it was set up: {', '.join(given)} "
-                         "cannot be given with it (only --t-end)")
+                         "cannot be given with it (only --t-end and --max-wall)")
     from . import compat  # noqa: F401  (VTK before dolfinx)
     from .checkpoint import CheckpointError
     from .run import resume
     try:
-        summary = resume(args.restart, args.t_end)
+        summary = resume(args.restart, args.t_end, max_wall_s=args.max_wall)
     except CheckpointError as err:
         raise SceneError(str(err)) from None
     return _report(load(f"{args.restart}/scene.toml"), summary, args.restart)
@@ -207,6 +210,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "--restart the run's own)")
     p.add_argument("--checkpoint-every", type=int, metavar="N",
                    help="a checkpoint every N accepted steps (outputs.checkpoint_every)")
+    p.add_argument("--max-wall", type=float, metavar="SECONDS",
+                   help="stop after the step that passes this much wall time, a checkpoint "
+                   "written (exit status 1; --restart goes on)")
     p.add_argument("--restart", metavar="DIR",
                    help="continue the run in DIR from its last checkpoint, writing into DIR")
     p.set_defaults(func=cmd_run)

@@ -3,6 +3,7 @@ writing as it goes. The output folder's contract is docs/outputs.md."""
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 from mpi4py import MPI
@@ -84,13 +85,19 @@ class _Outputs:
             writer.close()
 
 
+class WallLimit(RuntimeError):
+    """The run reached its wall-time limit (`max_wall_s`) and stopped after an accepted step, its
+    checkpoint written: not a failure, `--restart` goes on from there."""
+
+
 class _Run:
     """One run's problem, solver, recorder and writers; after a remesh (`follow_interface`)
     all of them move to the rebuilt problem. From a checkpoint (`restart`) every part takes
     its saved state."""
 
-    def __init__(self, scene, comm, dimless, out: Path, t_end, restart=None):
+    def __init__(self, scene, comm, dimless, out: Path, t_end, restart=None, max_wall_s=None):
         self.out, self.t_end = out, t_end
+        self.max_wall_s, self.started = max_wall_s, time.perf_counter()
         if restart is None:
             self.problem = P.build(scene, comm, dimless)
             P.set_initial_state(self.problem)
@@ -137,7 +144,21 @@ class _Run:
             rebuilt = self._remesh()
         if self.schedule.due(self.recorder.steps):
             self.write_checkpoint()
+        self._check_wall()
         return rebuilt
+
+    def _check_wall(self):
+        """Stop (WallLimit) once this invocation has run `max_wall_s`, judged on rank 0 so that
+        every rank stops after the same step."""
+        if self.max_wall_s is None:
+            return
+        comm = self.problem.mesh.comm
+        over = comm.bcast(time.perf_counter() - self.started >= self.max_wall_s, root=0)
+        if over:
+            self.write_checkpoint(unless_written=True)
+            t = self.problem.ga.t * self.problem.dimless.time
+            raise WallLimit(f"stopped at t = {t:.6g} s by the wall limit of {self.max_wall_s:g} s "
+                            f"(checkpoint written: fibrotaxis run --restart {self.out})")
 
     def _remesh(self):
         energy = self.recorder.energy_prev
@@ -188,7 +209,7 @@ class _Run:
         try:
             march(problem.ga, self.solver, t_end, self.policy, on_step,
                   lambda t: self.problem.set_time(t), self.dt_next, lambda: self.guard())
-        except StepFailure:
+        except (StepFailure, WallLimit):
             self.write_checkpoint(unless_written=True)      # the last good state
             raise
         else:   # a restart with a later t_end goes on from here
@@ -212,25 +233,30 @@ def _restored_problem(scene, comm, dimless, restart):
     return problem
 
 
-def run_scene(scene, out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True) -> dict:
-    """Run a scene; returns the summary (also written to out/summary.json)."""
+def run_scene(scene, out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True,
+              max_wall_s=None) -> dict:
+    """Run a scene; returns the summary (also written to out/summary.json). `max_wall_s`: stop
+    after the first step that ends this many seconds after the start (status "stopped ... by the
+    wall limit", a checkpoint written), e.g. within a batch job's allotment."""
     dimless = dimensionless(scene)
     out = output.prepare(out, scene, dimless, comm)
     t_end = None if scene["numerics"]["steady"] else \
         (t_end_s if t_end_s is not None else scene["numerics"]["t_end"]) / dimless.time
-    return _execute(_Run(scene, comm, dimless, out, t_end), out, progress and comm.rank == 0)
+    return _execute(_Run(scene, comm, dimless, out, t_end, max_wall_s=max_wall_s), out,
+                    progress and comm.rank == 0)
 
 
-def resume(out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True) -> dict:
+def resume(out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True, max_wall_s=None) -> dict:
     """Continue the run in `out` from its last checkpoint, to `t_end_s` (default: the end time
-    it was started with), writing on into the same folder; returns the summary. The result is
+    it was started with), writing on into the same folder, for at most `max_wall_s` (as
+    `run_scene`); returns the summary. The result is
     the uninterrupted run's (docs/outputs.md, "Checkpoints and restart")."""
     out = Path(out)
     restart = checkpoint.read(out, comm)
     scene = load_scene(out / "scene.toml")
     dimless = dimensionless(scene)
     t_end = restart.state["t_end"] if t_end_s is None else t_end_s / dimless.time
-    run = _Run(scene, comm, dimless, out, t_end, restart)
+    run = _Run(scene, comm, dimless, out, t_end, restart, max_wall_s)
     output.record_restart(out, run.recorder.steps, run.problem.ga.t * dimless.time, comm)
     output.say(f"restarted from step {run.recorder.steps} at t = "
                f"{run.problem.ga.t * dimless.time:.6g} s, to {t_end * dimless.time:.6g} s", comm=comm)
@@ -242,7 +268,7 @@ def _execute(run, out: Path, progress: bool) -> dict:
     status = "completed"
     try:
         run.solve(run.t_end, progress)
-    except StepFailure as err:
+    except (StepFailure, WallLimit) as err:
         status = str(err)
     finally:
         run.outputs.close()

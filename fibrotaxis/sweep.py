@@ -50,7 +50,9 @@ class Plan:
     of "key=value"), at each point of `grid` (dotted key → values; None: the scene's own
     `[sweep.grid]`, or the scene alone where it has none) or at each of `cases` (a list of
     override dicts: points that are no product, e.g. one parameter at a time), to `t_end` [s]
-    (None: the scene's), each on `ranks` MPI ranks launched by `launcher` ("{n}": the count)."""
+    (None: the scene's), each on `ranks` MPI ranks launched by `launcher` ("{n}": the count),
+    each invocation for at most `max_wall_s` of wall time (None: no limit; a point so stopped
+    is a result, "stopped ... by the wall limit", resumable by `fibrotaxis run --restart`)."""
 
     scene: str
     out: Path
@@ -60,6 +62,7 @@ class Plan:
     t_end: float | None = None
     ranks: int = 1
     launcher: str = "mpirun -n {n}"
+    max_wall_s: float | None = None
 
     def __post_init__(self):
         self.out = Path(self.out).resolve()
@@ -69,6 +72,8 @@ class Plan:
             raise SceneError(f"sweep 'ranks' = {self.ranks!r}: must be an integer >= 1")
         if self.t_end is not None and not self.t_end > 0:
             raise SceneError(f"sweep 't_end' = {self.t_end!r}: must be > 0 (seconds)")
+        if self.max_wall_s is not None and not self.max_wall_s > 0:
+            raise SceneError(f"sweep 'max_wall_s' = {self.max_wall_s!r}: must be > 0 (seconds)")
         base = load(self.scene, self.set)  # a wrong key or value stops here, before any run
         if self.cases is not None:
             points = [dict(case) for case in self.cases]
@@ -83,7 +88,7 @@ class Plan:
 
     @classmethod
     def from_config(cls, config: dict) -> "Plan":
-        known = {"scene", "out", "set", "grid", "cases", "t_end", "ranks", "launcher"}
+        known = {"scene", "out", "set", "grid", "cases", "t_end", "ranks", "launcher", "max_wall_s"}
         wrong = sorted(set(config) - known)
         if wrong:
             raise SceneError(f"sweep configuration: unknown key(s) {wrong}; allowed {sorted(known)}")
@@ -92,7 +97,7 @@ class Plan:
     def config(self) -> dict:
         return {"scene": self.scene, "out": str(self.out), "set": list(self.set),
                 "grid": self.grid, "cases": self.cases, "t_end": self.t_end, "ranks": self.ranks,
-                "launcher": self.launcher}
+                "launcher": self.launcher, "max_wall_s": self.max_wall_s}
 
     def write(self) -> Path:
         """`out/sweep.json`: the configuration Snakemake reads (--configfile)."""
@@ -118,13 +123,15 @@ class Plan:
         exe = [sys.executable, "-m", "fibrotaxis.cli"]
         if self.ranks > 1:
             exe = shlex.split(self.launcher.format(n=self.ranks)) + exe
-        t_end = ["--t-end", repr(self.t_end)] if self.t_end is not None else []
+        limits = ["--t-end", repr(self.t_end)] if self.t_end is not None else []
+        if self.max_wall_s is not None:
+            limits += ["--max-wall", repr(self.max_wall_s)]
         if restart:
-            return exe + ["run", "--restart", str(self.folder(name))] + t_end
+            return exe + ["run", "--restart", str(self.folder(name))] + limits
         sets = [a for key, value in self.points[name].items()
                 for a in ("--set", f"{key}={_toml_value(value)}")]
         return exe + ["run", self.scene, *sum((["--set", s] for s in self.set), []), *sets,
-                      "--out", str(self.folder(name)), *t_end]
+                      "--out", str(self.folder(name)), *limits]
 
 
 def _results_text(scene: dict) -> str:

@@ -3,14 +3,16 @@ parameter at a time off the base case (and the paper's corners together), each c
 completed, with its costs and health, or stopped by a named guard with its last good state kept.
 
     python scripts/stability.py [--t-end 0.05] [--resolution medium] [--jobs 2] [--out DIR]
-                                [--only solid.E fibers.k1 ...] [--quick]
+                                [--max-wall 900] [--only solid.E fibers.k1 ...] [--quick]
 
 Base: Fig. 3 (θ = 105°, β = 60°, E = 5 kPa, k₁ = 50 kPa) at ε = 40 µm on the medium mesh
 (h = ε/3: the contact lines move), error-controlled steps (tol 3e-2), 0.05 s. The cases are
 the paper's parameter ranges and beyond (solid, fluid, numerics; fixed steps run 20 steps).
 Each case is a run folder under DIR/runs (a sweep: Snakemake, finished cases reused); the
 table (stability.csv, and printed) gives status, steps, rejected, Newton per step, min det F,
-the c range, the largest energy rise, the mass drift and the wall time. --quick: four cases on
+the c range, the largest energy rise, the mass drift and the wall time. A case still running
+after --max-wall seconds stops there ("by the wall limit", its checkpoint kept: `fibrotaxis run
+--restart` goes on), so that one slow corner does not hold up the catalogue. --quick: four cases on
 the coarse mesh for 5 ms (CI; one of them refused by a scene rule).
 """
 
@@ -60,6 +62,8 @@ def main(argv=None) -> int:
     p.add_argument("--resolution", default="medium")
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--out", type=Path, default=Path("results/stability"))
+    p.add_argument("--max-wall", type=float, default=900.0,
+                   help="wall-time limit per case [s]")
     p.add_argument("--only", nargs="*", help="only the cases that change these keys")
     p.add_argument("--quick", action="store_true")
     args = p.parse_args(argv)
@@ -79,7 +83,8 @@ def main(argv=None) -> int:
             runnable.append((label, o))
         except SceneError as err:
             refused.append((label, str(err)))
-    plan = Plan("fig3", args.out, set=base, cases=[o for _, o in runnable])
+    plan = Plan("fig3", args.out, set=base, cases=[o for _, o in runnable],
+                max_wall_s=args.max_wall)
     rows = execute(plan, args.jobs) if runnable else []
     labels = dict(zip(plan.points, (label for label, _ in runnable)))
     nan = math.nan

@@ -190,3 +190,22 @@ def test_a_half_written_checkpoint_leaves_the_last_complete_one(tmp_path):
     shutil.rmtree(tmp_path / "checkpoint-8")
     with pytest.raises(checkpoint.CheckpointError, match="unreadable"):
         checkpoint.read(tmp_path, comm)
+
+
+def test_a_run_stopped_by_its_wall_limit_goes_on_exactly(tmp_path):
+    """`--max-wall`: the run stops after the first step past the limit (here the first step),
+    exit status 1, its summary saying so and its checkpoint written; `--restart` ends with the
+    uninterrupted run's rows."""
+    settings = BASE + ["--set", "numerics.time_tolerance=1e-2", "--t-end", "0.0005"]
+    _run(1, "run", "fig3", *settings, "--out", str(tmp_path / "ref"))
+    out = tmp_path / "limited"
+    stopped = _run(1, "run", "fig3", *settings, "--max-wall", "1e-9", "--out", str(out),
+                   check=False)
+    assert stopped.returncode == 1, stopped.stderr[-2000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert "wall limit" in summary["status"] and summary["steps"] == 1
+    assert json.loads((out / checkpoint.POINTER).read_text())["step"] == 1
+    _run(1, "run", "--restart", str(out))
+    _assert_same_rows(_rows(tmp_path / "ref"), _rows(out), 1)
+    bad = _run(1, "run", "fig3", "--max-wall", "0", check=False)
+    assert bad.returncode == 2 and "--max-wall" in bad.stderr

@@ -52,7 +52,7 @@ def test_wrong_input_is_refused_before_any_run(tmp_path, kwargs, message):
     assert not (tmp_path / "x").exists()
     with pytest.raises(SceneError, match="unknown key"):
         Plan.from_config({"scene": "fig6a", "out": str(tmp_path), "ranks_": 2})
-    for bad in ({"ranks": 0}, {"t_end": -1.0}):
+    for bad in ({"ranks": 0}, {"t_end": -1.0}, {"max_wall_s": 0.0}):
         with pytest.raises(SceneError, match=list(bad)[0]):
             Plan("fig6a", tmp_path, **bad)
 
@@ -67,6 +67,8 @@ def test_commands_fresh_resumed_and_on_several_ranks(tmp_path):
     resumed = plan.command("k1-1000", restart=True)
     assert resumed[resumed.index("run"):] == ["run", "--restart", str(plan.folder("k1-1000")),
                                               "--t-end", "0.1"]
+    limited = Plan.from_config(dict(plan.config(), max_wall_s=60.0))
+    assert limited.command("k1-1000", restart=True)[-4:] == ["--t-end", "0.1", "--max-wall", "60.0"]
 
 
 def _stub_run(folder: Path, status: str, velocity: float):
