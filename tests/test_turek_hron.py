@@ -236,17 +236,19 @@ def test_time_stepping_sets_the_inflow_ramp_at_the_new_time():
         assert np.abs(v[:, 0] - ramp * peak).max() < 1e-12 and np.abs(v[:, 1]).max() < 1e-12
 
 
-@pytest.mark.parametrize("chi, inverted", [(0.0, True), (1.0, False)])
-def test_stiffened_mesh_extension_keeps_the_fluid_cells_valid(chi, inverted):
+@pytest.mark.parametrize("chi, xi, floor", [(0.0, 0.0, None), (1.0, 0.0, 0.3), (0.0, 2.0, 0.1)])
+def test_stiffened_mesh_extension_keeps_the_fluid_cells_valid(chi, xi, floor):
     """CSM1's flag tip moves 0.66 D: the harmonic extension inverts fluid cells at the tip
-    (min det F = −0.90 measured, coarse mesh), the inverse-area weighting (χ = 1) keeps
-    det F ≥ 0.37; the solid's answer is the same (fluid at rest)."""
+    (min det F = −0.90 measured, coarse mesh); the inverse-area weighting (χ = 1) keeps
+    det F ≥ 0.37, the Jacobian-based one (ξ = 2) ≥ 0.12 (ξ = 1: 0.026; both: 0.47); the
+    solid's answer is the same (fluid at rest). `floor`: the bound asserted, None: inverted."""
     from fibrotaxis.diagnostics import solid_health
-    s = scene.load("turek_hron_csm1", {"numerics.mesh_stiffening": chi})
+    s = scene.load("turek_hron_csm1", {"numerics.mesh_stiffening": chi,
+                                       "numerics.mesh_jacobian_stiffening": xi})
     problem = P.build(s)
     P.set_initial_state(problem)
     continuation(problem.ga, P.newton_solver(problem), problem.set_load)
     min_J = solid_health(problem.field("u"), problem.material).min_J
-    assert (min_J < 0) == inverted and (inverted or min_J > 0.3), min_J
+    assert min_J < 0 if floor is None else min_J > floor, min_J
     tip = O.point_value(problem, "u", problem.meshdata.spec.tip) * problem.dimless.length
     assert tip == pytest.approx([-7.1354e-3, -65.825e-3], rel=1e-4)

@@ -146,6 +146,10 @@ _CORE: dict[str, dict[str, Key]] = {
         "mesh_stiffening": Key(FLOAT, 0.0, closed_interval(0.0, 3.0),
                                "exponent chi of the mesh extension's weight (cell area)^-chi: "
                                "stiffer small cells near the solid (0: harmonic)"),
+        "mesh_jacobian_stiffening": Key(FLOAT, 0.0, closed_interval(0.0, 3.0),
+                                        "exponent xi of the mesh extension's weight J^-xi (J = "
+                                        "det F of the fluid mesh map): compressed cells stiffen "
+                                        "and pass the compression on (0: off)"),
         "capillary_force": Key(str, "potential", choice("potential", "korteweg"),
                                "surface tension as c grad(mu) (with the Korteweg traction on a "
                                "deformable wall), or as the paper's Korteweg stress"),
