@@ -10,7 +10,9 @@
     fibrotaxis plot DIR [DIR ...]                  redraw a run's pictures from its files
 
 SCENE is a built-in name or a path to a TOML file. A scene that cannot be run is reported in one
-line on stderr with exit status 2, before any compute.
+line on stderr with exit status 2, before any compute. A run that did not reach its end (a
+guard, the step floor, the wall limit) exits with status 1, its summary saying why; one whose
+outputs could not be written (a full disk) with status 3, naming its last checkpoint.
 """
 
 from __future__ import annotations
@@ -134,14 +136,18 @@ def cmd_run(args) -> int:
     from . import compat  # noqa: F401  (VTK before dolfinx)
     from . import output
     from .parameters import dimensionless
-    from .run import run_scene
+    from .run import OutputFailure, run_scene
     out = args.out or f"results/{scene.name}"
     output.say(f"scene {scene.name}: physics {', '.join(scene.physics)}\n"
                + dimensionless(scene).describe())
     warning = contact_line_warning(scene)
     if warning:
         output.say(warning)
-    return _report(scene, run_scene(scene, out, args.t_end, max_wall_s=args.max_wall), out)
+    try:
+        summary = run_scene(scene, out, args.t_end, max_wall_s=args.max_wall)
+    except OutputFailure as err:
+        return _error(err, 3)
+    return _report(scene, summary, out)
 
 
 def _restart(args) -> int:
@@ -154,11 +160,13 @@ def _restart(args) -> int:
                          "cannot be given with it (only --t-end and --max-wall)")
     from . import compat  # noqa: F401  (VTK before dolfinx)
     from .checkpoint import CheckpointError
-    from .run import resume
+    from .run import OutputFailure, resume
     try:
         summary = resume(args.restart, args.t_end, max_wall_s=args.max_wall)
     except CheckpointError as err:
         raise SceneError(str(err)) from None
+    except OutputFailure as err:
+        return _error(err, 3)
     return _report(load(f"{args.restart}/scene.toml"), summary, args.restart)
 
 
@@ -228,10 +236,14 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except SceneError as err:
-        from mpi4py import MPI
-        if MPI.COMM_WORLD.rank == 0:
-            print(f"fibrotaxis: error: {err}", file=sys.stderr)
-        return 2
+        return _error(err, 2)
+
+
+def _error(err, status: int) -> int:
+    from mpi4py import MPI
+    if MPI.COMM_WORLD.rank == 0:
+        print(f"fibrotaxis: error: {err}", file=sys.stderr)
+    return status
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ from .scene import load as load_scene
 from .steady import continuation
 from .stepping import Step, StepFailure, march
 
-__all__ = ["run_scene", "resume"]
+__all__ = ["run_scene", "resume", "OutputFailure", "WallLimit"]
 
 
 class _Outputs:
@@ -90,6 +90,11 @@ class WallLimit(RuntimeError):
     checkpoint written: not a failure, `--restart` goes on from there."""
 
 
+class OutputFailure(RuntimeError):
+    """Writing the run's outputs failed (a full disk, a folder removed): the run stopped; the
+    message names the file and the last complete checkpoint."""
+
+
 class _Run:
     """One run's problem, solver, recorder and writers; after a remesh (`follow_interface`)
     all of them move to the rebuilt problem. From a checkpoint (`restart`) every part takes
@@ -134,7 +139,7 @@ class _Run:
     def on_step(self, result, step):
         """Record and write the accepted step; remesh when the interface has left its band;
         checkpoint when due."""
-        self.outputs(self.recorder(result, step))
+        self._collectively(lambda: self.outputs(self.recorder(result, step)))
         self.dt_next = step.next_dt
         for key, value in self.guard.last.items():   # the guard last judged this state
             pick = max if key == "c_max" else min
@@ -146,6 +151,19 @@ class _Run:
             self.write_checkpoint()
         self._check_wall()
         return rebuilt
+
+    def _collectively(self, write):
+        """write(), and an OSError of any rank raised on every rank (rank 0 writes the series
+        alone: the others would otherwise wait for it in the next step)."""
+        comm, failed = self.problem.mesh.comm, None
+        try:
+            write()
+        except OSError as err:
+            failed = err
+        errors = comm.allgather(failed)
+        first = next((e for e in errors if e is not None), None)
+        if first is not None:
+            raise first
 
     def _check_wall(self):
         """Stop (WallLimit) once this invocation has run `max_wall_s`, judged on rank 0 so that
@@ -264,14 +282,24 @@ def resume(out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True, max_wall_s=Non
 
 
 def _execute(run, out: Path, progress: bool) -> dict:
-    """March (or continue) `run` to its end, then write the summary and the pictures."""
+    """March (or continue) `run` to its end, then write the summary and the pictures. A write
+    that fails (OSError) stops the run with OutputFailure: nothing more is written, the last
+    complete checkpoint stays the one to restart from."""
     status = "completed"
     try:
-        run.solve(run.t_end, progress)
-    except (StepFailure, WallLimit) as err:
-        status = str(err)
-    finally:
-        run.outputs.close()
+        try:
+            run.solve(run.t_end, progress)
+        except (StepFailure, WallLimit) as err:
+            status = str(err)
+        finally:
+            run.outputs.close()
+    except OSError as err:
+        t = run.problem.ga.t * run.problem.dimless.time
+        last = (f"the last complete checkpoint is of step {run.checkpointed} (`fibrotaxis run "
+                f"--restart {out}` goes on from it)" if run.checkpointed else "no checkpoint yet")
+        raise OutputFailure(f"writing the outputs failed at t = {t:.6g} s, step "
+                            f"{run.recorder.steps} ({err.strerror or err}: {err.filename}); "
+                            f"{last}") from err
     problem, recorder, dimless = run.problem, run.recorder, run.problem.dimless
     error = recorder.error(run.policy)
     summary = {

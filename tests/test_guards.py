@@ -74,3 +74,29 @@ def test_a_run_stops_where_a_guard_rejects_and_keeps_the_last_good_state(tmp_pat
                if k not in ("alpha_L_deg", "alpha_R_deg", "err_est"))
     assert json.loads((tmp_path / "summary.json").read_text())["status"] == summary["status"]
     assert checkpoint.read(tmp_path).state["recorder"]["steps"] == summary["steps"]
+
+
+def test_a_full_disk_stops_the_run_naming_its_last_checkpoint(tmp_path, monkeypatch, capsys):
+    """The time series' fourth row fails with ENOSPC (a full disk): `fibrotaxis run` exits with
+    status 3 naming the file and the last complete checkpoint (step 2), which restarts."""
+    import errno
+    from fibrotaxis import cli, output
+    write, rows = output.TimeSeriesWriter.write, []
+
+    def filling(self, row):
+        if len(rows) == 3:
+            raise OSError(errno.ENOSPC, "No space left on device", self.file.name)
+        rows.append(row)
+        write(self, row)
+    monkeypatch.setattr(output.TimeSeriesWriter, "write", filling)
+    out = tmp_path / "run"
+    sets = ["numerics.eps=40e-6", "numerics.dt=5e-3", "numerics.time_stepping=fixed",
+            "outputs.pictures=false", "outputs.fields=false"]
+    args = ["run", "fig3", *sum((["--set", s] for s in sets), []), "--checkpoint-every", "2",
+            "--t-end", "0.02",
+            "--out", str(out)]
+    assert cli.main(args) == 3
+    err = capsys.readouterr().err
+    assert "No space left on device" in err and "timeseries.csv" in err
+    assert "checkpoint is of step 2" in err and not (out / "summary.json").exists()
+    assert checkpoint.read(out).state["recorder"]["steps"] == 2
