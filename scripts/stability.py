@@ -56,6 +56,22 @@ CASES = (
 QUICK_CASES = ("E = 1 kPa", "theta = 15 deg", "fixed dt = 0.01 s", "rho_inf = 0")
 
 
+def markdown(table) -> str:
+    """The catalogue as the Markdown table of docs/results.md."""
+    fmt = lambda x, f: "" if isinstance(x, float) and math.isnan(x) else format(x, f)  # noqa: E731
+    lines = ["| case | steps (rejected) | Newton/step | min det F | c range | energy rise | "
+             "mass drift | v µm/s | wall s | status |", "|" + "---|" * 10]
+    for t in table:
+        steps = "" if math.isnan(t["steps"]) else f"{t['steps']:.0f} ({t['rejected']:.0f})"
+        c_range = "" if math.isnan(t["c_min"]) else f"{t['c_min']:.3f} … {t['c_max']:.3f}"
+        lines.append(
+            f"| {t['case']} | {steps} | {fmt(t['newton_per_step'], '.2f')} | "
+            f"{fmt(t['min_det_F'], '.3f')} | {c_range} | {fmt(t['energy_rise'], '.1e')} | "
+            f"{fmt(t['mass_drift'], '.1e')} | {fmt(t['velocity_um_per_s'], '.3g')} | "
+            f"{fmt(t['wall_s'], '.0f')} | {t['status']} |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--t-end", type=float, default=0.05, help="simulated time per case [s]")
@@ -115,7 +131,8 @@ def main(argv=None) -> int:
             f"{t['mass_drift']:8.1e} {t['velocity_um_per_s']:8.3g} {t['wall_s']:7.0f}  "
             f"{t['status']}")
     done = sum(t["completed"] for t in table)
-    say(f"\n{done} of {len(table)} cases completed; {args.out / 'stability.csv'}")
+    (args.out / "stability.md").write_text(markdown(table))
+    say(f"\n{done} of {len(table)} cases completed; {args.out / 'stability.csv'}, stability.md")
     return 0
 
 
