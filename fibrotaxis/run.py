@@ -166,14 +166,12 @@ class _Run:
             raise first
 
     def _check_wall(self):
-        """Stop (WallLimit) once this invocation has run `max_wall_s`, judged on rank 0 so that
-        every rank stops after the same step."""
+        """Stop (WallLimit; `solve` writes the checkpoint) once this invocation has run
+        `max_wall_s`, judged on rank 0 so that every rank stops after the same step."""
         if self.max_wall_s is None:
             return
         comm = self.problem.mesh.comm
-        over = comm.bcast(time.perf_counter() - self.started >= self.max_wall_s, root=0)
-        if over:
-            self.write_checkpoint(unless_written=True)
+        if comm.bcast(time.perf_counter() - self.started >= self.max_wall_s, root=0):
             t = self.problem.ga.t * self.problem.dimless.time
             raise WallLimit(f"stopped at t = {t:.6g} s by the wall limit of {self.max_wall_s:g} s "
                             f"(checkpoint written: fibrotaxis run --restart {self.out})")
@@ -267,8 +265,8 @@ def run_scene(scene, out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True,
 def resume(out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True, max_wall_s=None) -> dict:
     """Continue the run in `out` from its last checkpoint, to `t_end_s` (default: the end time
     it was started with), writing on into the same folder, for at most `max_wall_s` (as
-    `run_scene`); returns the summary. The result is
-    the uninterrupted run's (docs/outputs.md, "Checkpoints and restart")."""
+    `run_scene`); returns the summary. The result is the uninterrupted run's (docs/outputs.md,
+    "Checkpoints and restart")."""
     out = Path(out)
     restart = checkpoint.read(out, comm)
     scene = load_scene(out / "scene.toml")
