@@ -32,6 +32,10 @@ PINNING_POINTS_PER_EPS = 3.0
 #: 1.68 of it; -32 % at 20 um, eps/3; docs/results.md, "Convergence in h")
 CONVERGED_POINTS_PER_EPS = RESOLUTIONS["fine"]
 DIFFUSION_LENGTHS_PER_H = 1.3
+#: k1/E above which the sharp fiber switch stalls Newton: Fig. 3's set-up ran at k1/E = 100
+#: (5.3 Newton iterations per step) and stalled at 1000 (11.4; docs/results.md, "The stability
+#: catalogue"); the bound is their geometric mean
+SHARP_SWITCH_MAX_K1_PER_E = 300.0
 
 
 def _scene_args(p: argparse.ArgumentParser, optional: bool = False) -> None:
@@ -103,6 +107,23 @@ def converged_h(scene) -> float:
     return min(num["eps"] / CONVERGED_POINTS_PER_EPS, DIFFUSION_LENGTHS_PER_H * diffusion)
 
 
+def stiff_fiber_warning(scene) -> str | None:
+    """A warning, said before any compute, when a fiber family is so much stiffer than the
+    matrix that the sharp tension switch (the paper's) stalls Newton: its tangent jumps by 2 k1
+    where a fiber goes slack, and Newton cycles across it."""
+    if not scene.uses("fibers"):
+        return None
+    families = [scene["fibers"], *scene["fibers"]["additional"]]
+    ratio = max((f["k1"] / scene["solid"]["E"] for f in families if f["switch_delta"] == 0),
+                default=0.0)
+    if ratio < SHARP_SWITCH_MAX_K1_PER_E:
+        return None
+    return (f"warning: fibers.k1 / solid.E = {ratio:.3g} with the sharp tension switch: Newton "
+            f"stalls above k1/E ~ {SHARP_SWITCH_MAX_K1_PER_E:g} (the stability catalogue, k1/E = "
+            f"1000: 11 iterations per step, steps shrinking to 0.5 us); set fibers.switch_delta = "
+            f"1e-3 or 1e-2 (it then runs; 1e-2 moves Fig. 3's velocity by +3 %)")
+
+
 def contact_line_warning(scene) -> str | None:
     """A warning, said before any compute, when a droplet on a deformable wall is meshed coarser
     than its contact lines need: to move at all (they pin), and for a converged velocity."""
@@ -140,9 +161,9 @@ def cmd_run(args) -> int:
     out = args.out or f"results/{scene.name}"
     output.say(f"scene {scene.name}: physics {', '.join(scene.physics)}\n"
                + dimensionless(scene).describe())
-    warning = contact_line_warning(scene)
-    if warning:
-        output.say(warning)
+    for warning in (contact_line_warning(scene), stiff_fiber_warning(scene)):
+        if warning:
+            output.say(warning)
     try:
         summary = run_scene(scene, out, args.t_end, max_wall_s=args.max_wall)
     except OutputFailure as err:

@@ -33,6 +33,8 @@ CASES = (
     [(f"E = {E / 1e3:g} kPa", {"solid.E": E}) for E in (1e3, 2.5e3, 100e3, 1000e3)]
     + [(f"nu = {nu:g}", {"solid.nu": nu}) for nu in (0.0, 0.45, 0.49, 0.499)]
     + [(f"k1 = {k / 1e3:g} kPa", {"fibers.k1": k}) for k in (0.0, 1e3, 500e3, 5000e3)]
+    # the sharp switch stalls Newton at k1 = 5000 kPa; smoothed, it runs
+    + [("k1 = 5000 kPa, switch_delta = 1e-2", {"fibers.k1": 5000e3, "fibers.switch_delta": 1e-2})]
     + [(f"k2 = {k:g}", {"fibers.k2": k}) for k in (1.0, 50.0)]
     + [(f"rho_s = {r:g} kg/m3", {"solid.rho_s": r}) for r in (10.0, 1e5)]
     + [(f"theta = {t:g} deg", {"wetting.theta_deg": t, "droplet.theta0_deg": t})

@@ -76,3 +76,14 @@ def test_a_run_on_a_mesh_where_the_contact_lines_pin_says_so_up_front():
         at(**eps40, **{"numerics.resolution": "fine"})                          # 8.9 um
     assert at(**eps40, **{"numerics.resolution": "finest"}) is None             # 6.7 um
     assert cli.contact_line_warning(scene.load("rigid_droplet")) is None            # rigid wall
+
+
+def test_fibers_too_stiff_for_the_sharp_switch_are_said_up_front():
+    """k1/E = 1000 with the sharp switch stalled the catalogue's run; 100 ran (the bound 300 is
+    between); a smoothed switch or no fibers: no warning."""
+    from fibrotaxis import cli
+    at = lambda **k: cli.stiff_fiber_warning(scene.load("fig3", k))            # noqa: E731
+    assert "k1 / solid.E = 1e+03" in at(**{"fibers.k1": 5e6})
+    assert at(**{"fibers.k1": 5e5}) is None and at() is None
+    assert at(**{"fibers.k1": 5e6, "fibers.switch_delta": 1e-2}) is None
+    assert cli.stiff_fiber_warning(scene.load("rigid_droplet")) is None
