@@ -10,10 +10,11 @@ Base: Fig. 3 (θ = 105°, β = 60°, E = 5 kPa, k₁ = 50 kPa) at ε = 40 µm on
 the paper's parameter ranges and beyond (solid, fluid, numerics; fixed steps run 20 steps).
 Each case is a run folder under DIR/runs (a sweep: Snakemake, finished cases reused); the
 table (stability.csv, and printed) gives status, steps, rejected, Newton per step, min det F,
-the c range, the largest energy rise, the mass drift and the wall time. A case still running
-after --max-wall seconds stops there ("by the wall limit", its checkpoint kept: `fibrotaxis run
---restart` goes on), so that one slow corner does not hold up the catalogue. --quick: four cases on
-the coarse mesh for 5 ms (CI; one of them refused by a scene rule).
+the c range, the largest energy rise, the mass drift and the wall time (also as stability.md,
+the table of docs/results.md). A case still running after --max-wall seconds stops there ("by
+the wall limit", its checkpoint kept: `fibrotaxis run --restart` goes on), so that one slow
+corner does not hold up the catalogue. --quick: four cases on the coarse mesh for 5 ms (CI; one
+of them refused by a scene rule).
 """
 
 import argparse
