@@ -114,8 +114,9 @@ def stiff_fiber_warning(scene) -> str | None:
     if not scene.uses("fibers"):
         return None
     families = [scene["fibers"], *scene["fibers"]["additional"]]
-    ratio = max((f["k1"] / scene["solid"]["E"] for f in families if f["switch_delta"] == 0),
-                default=0.0)
+    solid = scene["solid"]   # the softest matrix where E varies (E_left, E_right)
+    E = min(solid[k] for k in ("E", "E_left", "E_right") if solid[k] is not None)
+    ratio = max((f["k1"] / E for f in families if f["switch_delta"] == 0), default=0.0)
     if ratio < SHARP_SWITCH_MAX_K1_PER_E:
         return None
     return (f"warning: fibers.k1 / solid.E = {ratio:.3g} with the sharp tension switch: Newton "

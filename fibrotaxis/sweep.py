@@ -17,7 +17,7 @@ import shutil
 import subprocess
 import sys
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import tomli_w
@@ -88,7 +88,7 @@ class Plan:
 
     @classmethod
     def from_config(cls, config: dict) -> "Plan":
-        known = {"scene", "out", "set", "grid", "cases", "t_end", "ranks", "launcher", "max_wall_s"}
+        known = {f.name for f in fields(cls)}
         wrong = sorted(set(config) - known)
         if wrong:
             raise SceneError(f"sweep configuration: unknown key(s) {wrong}; allowed {sorted(known)}")

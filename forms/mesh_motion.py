@@ -17,16 +17,15 @@ from __future__ import annotations
 
 import ufl
 
-from .kinematics import deformation_gradient
 
-
-def extension_weight(mesh, k, stiffening: float, h: float, u=None, jacobian_stiffening: float = 0.0):
-    """k (|K| / h^d)^(−χ) J(u)^(−ξ); the factors with a zero exponent are left out."""
+def extension_weight(mesh, k, stiffening: float, h: float, J=None, jacobian_stiffening: float = 0.0):
+    """k (|K| / h^d)^(−χ) J^(−ξ), J the mesh map's Jacobian; the factors with a zero exponent
+    are left out."""
     weight = k
     if stiffening:
         weight = weight * (ufl.CellVolume(mesh) / h**mesh.geometry.dim) ** (-stiffening)
     if jacobian_stiffening:
-        weight = weight * ufl.det(deformation_gradient(u)) ** (-jacobian_stiffening)
+        weight = weight * J ** (-jacobian_stiffening)
     return weight
 
 

@@ -87,3 +87,7 @@ def test_fibers_too_stiff_for_the_sharp_switch_are_said_up_front():
     assert at(**{"fibers.k1": 5e5}) is None and at() is None
     assert at(**{"fibers.k1": 5e6, "fibers.switch_delta": 1e-2}) is None
     assert cli.stiff_fiber_warning(scene.load("rigid_droplet")) is None
+    graded = {"scene.physics": ["navier_stokes", "cahn_hilliard", "wetting", "solid", "fibers",
+                                "mesh_motion"], "fibers.k1": 2e6, "fibers.k2": 7.0,
+              "fibers.beta_deg": 60.0}                  # E from 5 to 50 kPa: k1/E up to 400
+    assert "= 400 with" in cli.stiff_fiber_warning(scene.load("fig4_durotaxis", graded))

@@ -78,7 +78,8 @@ def test_a_run_stops_where_a_guard_rejects_and_keeps_the_last_good_state(tmp_pat
 
 def test_a_full_disk_stops_the_run_naming_its_last_checkpoint(tmp_path, monkeypatch, capsys):
     """The time series' fourth row fails with ENOSPC (a full disk): `fibrotaxis run` exits with
-    status 3 naming the file and the last complete checkpoint (step 2), which restarts."""
+    status 3 naming the file and the last complete checkpoint (step 2), which is readable and
+    no summary is written."""
     import errno
     from fibrotaxis import cli, output
     write, rows = output.TimeSeriesWriter.write, []
@@ -93,8 +94,7 @@ def test_a_full_disk_stops_the_run_naming_its_last_checkpoint(tmp_path, monkeypa
     sets = ["numerics.eps=40e-6", "numerics.dt=5e-3", "numerics.time_stepping=fixed",
             "outputs.pictures=false", "outputs.fields=false"]
     args = ["run", "fig3", *sum((["--set", s] for s in sets), []), "--checkpoint-every", "2",
-            "--t-end", "0.02",
-            "--out", str(out)]
+            "--t-end", "0.02", "--out", str(out)]
     assert cli.main(args) == 3
     err = capsys.readouterr().err
     assert "No space left on device" in err and "timeseries.csv" in err

@@ -13,7 +13,7 @@ from .block import Block
 def term(ctx):
     numerics = ctx.scene["numerics"]
     weight = mesh_motion.extension_weight(ctx.mesh, ctx.k.mesh.extension,
-                                          numerics["mesh_stiffening"], ctx.h_interface, ctx.Y.u,
+                                          numerics["mesh_stiffening"], ctx.h_interface, ctx.ale.J,
                                           numerics["mesh_jacobian_stiffening"])
     return mesh_motion.extension(ctx.Y.u, ctx.test.u, weight, ctx.dx_fluid)
 
