@@ -17,7 +17,6 @@ import shlex
 import shutil
 import subprocess
 import sys
-import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
@@ -147,6 +146,18 @@ def _results_text(scene: dict) -> str:
     return tomli_w.dumps({k: v for k, v in scene.items() if k != "outputs"})
 
 
+def holds_scene(folder: Path, scene) -> bool:
+    """Whether the run folder `folder` ran `scene` (a Scene), `[outputs]` aside. The folder's
+    scene is loaded as a scene is, so that a key added since with its default does not count."""
+    path = Path(folder) / "scene.toml"
+    try:
+        ran = load(path) if path.is_file() else None
+    except SceneError:                        # a key since renamed or a range since narrowed
+        ran = None
+    return ran is not None and \
+        _results_text(ran.as_toml_dict()) == _results_text(scene.as_toml_dict())
+
+
 def _toml_value(value) -> str:
     return tomli_w.dumps({"v": value})[4:].strip()
 
@@ -157,8 +168,7 @@ def run_point(plan: Plan, name: str, log: Path | None = None) -> int:
     status: 0 completed, 1 stopped early (its summary says why: a result, not an error of the
     sweep), anything else a failure."""
     folder = plan.folder(name)
-    same = (folder / "scene.toml").is_file() and (folder / "checkpoint.json").is_file() and \
-        _results_text(tomllib.loads((folder / "scene.toml").read_text())) == plan.scene_text(name)
+    same = (folder / "checkpoint.json").is_file() and holds_scene(folder, plan.scenes[name])
     if folder.exists() and not same:
         shutil.rmtree(folder)
     cmd = plan.command(name, restart=same)

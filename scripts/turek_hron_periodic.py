@@ -6,18 +6,19 @@ mean ± amplitude [frequency] of u_x(A), u_y(A), drag and lift over the last per
         [--dt SECONDS] [--t-end SECONDS] [--periods 2] [--set KEY=VALUE ...]
         [--max-wall SECONDS] [--out results/turek_hron_periodic]
 
-Each case is one `fibrotaxis run` of `turek_hron_<case>` in OUT/<case>-<resolution>-dt<dt>,
-with a checkpoint every 100 steps. Rerunning the command reuses a finished run and resumes an
-unfinished one (killed, or stopped by --max-wall) from its last checkpoint. The table gives our
+Each case is one `fibrotaxis run` of `turek_hron_<case>` in OUT/<case>-<resolution>-dt<dt>
+(followed by the --set overrides, e.g. `_rho_inf-1`), with a checkpoint every 100 steps.
+Rerunning the command reuses a finished run and resumes an unfinished one (killed, or stopped by
+--max-wall) from its last checkpoint; a folder that holds another scene is refused. The table gives our
 value and the reference for each quantity, the relative errors of amplitude and frequency, and
 the run's steps and wall time; OUT/periodic.json keeps it.
 """
 
 import argparse
-import csv
 import json
-import math
 from pathlib import Path
+
+import numpy as np
 
 from mpi4py import MPI
 
@@ -27,12 +28,15 @@ from fibrotaxis.benchmarks import TUREK_HRON_PERIODIC
 from fibrotaxis.diagnostics import oscillation
 from fibrotaxis.output import say
 from fibrotaxis.run import resume, run_scene
+from fibrotaxis.rundata import RunData
+from fibrotaxis.sweep import holds_scene, point_name
 
 
 def run(case: str, args) -> tuple[dict, Path]:
     """The case's run folder, finished (reused, resumed or run)."""
     name = f"turek_hron_{case}"
-    overrides = dict(sc.parse_override(text) for text in args.set)
+    sets = dict(sc.parse_override(text) for text in args.set)
+    overrides = dict(sets)
     overrides.update({"numerics.resolution": args.resolution, "outputs.fields": False,
                       "outputs.checkpoint_every": 100})
     if args.dt is not None:
@@ -40,6 +44,10 @@ def run(case: str, args) -> tuple[dict, Path]:
     s = sc.load(name, overrides)
     t_end = args.t_end if args.t_end is not None else s["numerics"]["t_end"]
     out = Path(args.out) / f"{case}-{args.resolution}-dt{s['numerics']['dt']:g}"
+    if sets:
+        out = out.with_name(f"{out.name}_{point_name(sets)}")
+    if out.exists() and not holds_scene(out, s):
+        raise SystemExit(f"{out} holds a run of another scene: move it away or choose --out")
     summary_file = out / "summary.json"
     if summary_file.exists():
         summary = json.loads(summary_file.read_text())
@@ -53,14 +61,12 @@ def run(case: str, args) -> tuple[dict, Path]:
 def measure(case: str, out: Path, periods: int) -> dict:
     """quantity → oscillation() of its series (None where the case has no such quantity or the
     series holds too few periods)."""
-    with open(out / "timeseries.csv") as f:
-        rows = list(csv.DictReader(f))
-    t = [float(r["t_s"]) for r in rows]
+    series = RunData(out).series()
     result = {}
     for key in TUREK_HRON_PERIODIC[f"turek_hron_{case}"]:
-        q = [float(r[key]) for r in rows]
+        q = series[key]
         try:
-            result[key] = None if any(math.isnan(x) for x in q) else oscillation(t, q, periods)
+            result[key] = None if np.isnan(q).any() else oscillation(series["t_s"], q, periods)
         except ValueError as err:
             say(f"{case} {key}: {err}")
             result[key] = None

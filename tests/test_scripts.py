@@ -61,6 +61,21 @@ def test_script_runs_at_a_tiny_setting(script, tmp_path):
     assert expected in done.stdout, done.stdout[-3000:]
 
 
+def test_the_periodic_benchmark_refuses_a_folder_of_another_scene(tmp_path):
+    """A rerun with other --set values must not resume (or reuse) the earlier run: the folder
+    is named after the overrides, and one that holds another scene is refused before compute."""
+    import tomli_w
+    from fibrotaxis import scene as sc
+    args = [sys.executable, str(SCRIPTS / "turek_hron_periodic.py"), "--cases", "csm3",
+            "--resolution", "coarse", "--dt", "0.02", "--out", str(tmp_path)]
+    other = tmp_path / "csm3-coarse-dt0.02_rho_inf-0.5"
+    other.mkdir()
+    (other / "scene.toml").write_text(tomli_w.dumps(sc.load("turek_hron_csm3").as_toml_dict()))
+    done = subprocess.run(args + ["--set", "numerics.rho_inf=0.5"], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode != 0 and "holds a run of another scene" in done.stderr, done.stderr
+
+
 def test_compare_runs_finds_a_changed_number(tmp_path):
     """One value of the stored time series changed by 1e-9 relative: reported, exit status 1."""
     import shutil

@@ -10,8 +10,11 @@ from pathlib import Path
 
 import pytest
 
+import tomli_w
+
+from fibrotaxis import scene as sc
 from fibrotaxis.scene import SceneError
-from fibrotaxis.sweep import SNAKEFILE, Plan, gather, point_name, run_point
+from fibrotaxis.sweep import SNAKEFILE, Plan, gather, holds_scene, point_name, run_point
 
 WORKFLOW = SNAKEFILE.parent
 QUICK = ["numerics.eps=40e-6", "numerics.time_stepping=fixed", "numerics.dt=5e-3",
@@ -41,6 +44,21 @@ def test_the_plan_of_fig6a_is_its_77_point_grid(tmp_path):
                  grid={"fibers.beta_deg": [60.0, 120.0]})
     assert quiet.scene_text("beta_deg-60") == two.scene_text("beta_deg-60")
     assert two.scene_text("beta_deg-60") != two.scene_text("beta_deg-120")
+
+
+def test_a_folder_holds_its_scene_whatever_it_writes(tmp_path):
+    """What a reused or resumed run folder is checked against: the scene, [outputs] aside."""
+    ran = sc.load("fig3", {"numerics.eps": 40e-6})
+    (tmp_path / "scene.toml").write_text(tomli_w.dumps(ran.as_toml_dict()))
+    assert holds_scene(tmp_path, sc.load("fig3", {"numerics.eps": 40e-6, "outputs.every": 7}))
+    assert not holds_scene(tmp_path, sc.load("fig3", {"numerics.eps": 30e-6}))
+    assert not holds_scene(tmp_path, sc.load("fig3", {"numerics.eps": 40e-6}, remove=["fibers"]))
+    assert not holds_scene(tmp_path / "nothing", ran)
+    # a key the scene gained since, at its default, does not make the folder another run
+    old = ran.as_toml_dict()
+    del old["numerics"]["mesh_jacobian_stiffening"]
+    (tmp_path / "scene.toml").write_text(tomli_w.dumps(old))
+    assert holds_scene(tmp_path, sc.load("fig3", {"numerics.eps": 40e-6}))
 
 
 @pytest.mark.parametrize("kwargs, message", [
