@@ -1,8 +1,9 @@
-"""The unsteady Turek–Hron benchmarks (CSM3: the flag alone falling under gravity; FSI2, FSI3:
-the self-excited flag at Re = 100, 200) to their periodic state, against Turek & Hron (2006):
-mean ± amplitude [frequency] of u_x(A), u_y(A), drag and lift over the last periods.
+"""The unsteady Turek–Hron benchmarks (CFD3: vortex shedding from the rigid flag at Re = 200;
+CSM3: the flag alone falling under gravity; FSI2, FSI3: the self-excited flag at Re = 100, 200)
+to their periodic state, against Turek & Hron (2006): mean ± amplitude [frequency] of u_x(A),
+u_y(A), drag and lift over the last periods.
 
-    python scripts/turek_hron_periodic.py [--cases csm3 fsi2 fsi3] [--resolution medium]
+    python scripts/turek_hron_periodic.py [--cases cfd3 csm3 fsi2 fsi3] [--resolution medium]
         [--dt SECONDS] [--t-end SECONDS] [--periods 2] [--set KEY=VALUE ...]
         [--max-wall SECONDS] [--out results/turek_hron_periodic]
 
@@ -75,8 +76,8 @@ def measure(case: str, out: Path, periods: int) -> dict:
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--cases", nargs="+", default=["csm3", "fsi2", "fsi3"],
-                   choices=["csm3", "fsi2", "fsi3"])
+    cases = [name.removeprefix("turek_hron_") for name in TUREK_HRON_PERIODIC]
+    p.add_argument("--cases", nargs="+", default=cases, choices=cases)
     p.add_argument("--resolution", default="medium", choices=["coarse", "medium", "fine", "finest"])
     p.add_argument("--dt", type=float, help="time step [s] (default: the scene's)")
     p.add_argument("--t-end", type=float, help="end time [s] (default: the scene's)")
