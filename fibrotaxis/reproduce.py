@@ -15,7 +15,7 @@ from .output import say
 from .scene import SceneError
 from .sweep import Plan, gather, snakemake
 
-__all__ = ["PAPER", "QUICK", "parser", "plan", "execute", "compare", "ratio_percent",
+__all__ = ["PAPER", "QUICK", "parser", "output_folder", "plan", "execute", "compare", "ratio_percent",
            "printed_agrees", "printed_tolerance"]
 
 #: what the paper reports in its text and captions (Bhopalam, Bueno & Gomez), per figure
@@ -55,18 +55,32 @@ def parser(figure: str, doc: str, follow: bool = True) -> argparse.ArgumentParse
                         "at the paper's eps; docs/results.md)")
     p.add_argument("--eps", type=float, help="interface width [m] (default: the paper's)")
     p.add_argument("--t-end", type=float, help="end time [s] (default: the paper's)")
-    p.add_argument("--out", type=Path, default=Path("results") / figure, help="output folder")
+    p.add_argument("--out", type=Path, help=f"output folder (default results/{figure})")
     p.add_argument("--quick", action="store_true",
                    help="a tiny unresolved setting that runs the pipeline in seconds (CI)")
     p.add_argument("--jobs", type=int, default=1, help="cores for the runs (Snakemake --cores)")
     p.add_argument("--ranks", type=int, default=1, help="MPI ranks per run")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="any further scene override (repeatable)")
+    p.add_argument("--with", dest="add", action="append", default=[], metavar="BLOCK",
+                   help="add a physics block to the scene, e.g. surface_stress (repeatable; "
+                        "the default --out gets +BLOCK)")
+    p.add_argument("--without", dest="remove", action="append", default=[], metavar="BLOCK",
+                   help="leave a physics block out (repeatable; the default --out gets -BLOCK)")
     p.add_argument("--grid", dest="grid", action="append", default=[], metavar="KEY=V1,V2,...",
                    help="sweep these values of KEY instead of the scene's grid (repeatable: "
                         "their product), e.g. --grid fibers.k1=1e3,6e3")
-    p.set_defaults(follow=follow)
+    p.set_defaults(follow=follow, figure=figure)
     return p
+
+
+def output_folder(args) -> Path:
+    """--out, or results/<figure> marked with the blocks added and left out: another model's
+    runs never land in (and never replace) the paper's model's."""
+    if args.out is None:
+        marks = "".join(f"+{b}" for b in args.add) + "".join(f"-{b}" for b in args.remove)
+        args.out = Path("results") / f"{args.figure}{marks}"
+    return args.out
 
 
 def plan(args, scene: str, grid: dict | None = None, quick_grid: dict | None = None) -> Plan:
@@ -87,8 +101,8 @@ def plan(args, scene: str, grid: dict | None = None, quick_grid: dict | None = N
     if args.t_end is not None:
         t_end = args.t_end
     try:
-        return Plan(scene=scene, out=args.out, set=sets + list(args.overrides), grid=grid,
-                    t_end=t_end, ranks=args.ranks)
+        return Plan(scene=scene, out=output_folder(args), set=sets + list(args.overrides),
+                    add=args.add, remove=args.remove, grid=grid, t_end=t_end, ranks=args.ranks)
     except SceneError as err:  # before any run, as `fibrotaxis run` does: one line, status 2
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)

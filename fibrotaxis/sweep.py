@@ -54,8 +54,9 @@ def point_name(overrides: dict) -> str:
 
 @dataclass
 class Plan:
-    """What to run: `scene` (a built-in name or a TOML path) with the overrides `set` (a list
-    of "key=value"), at each point of `grid` (dotted key → values; None: the scene's own
+    """What to run: `scene` (a built-in name or a TOML path) with the physics blocks `add`
+    added and `remove` left out (as `fibrotaxis run --with/--without`) and the overrides `set`
+    (a list of "key=value"), at each point of `grid` (dotted key → values; None: the scene's own
     `[sweep.grid]`, or the scene alone where it has none) or at each of `cases` (a list of
     override dicts: points that are no product, e.g. one parameter at a time), to `t_end` [s]
     (None: the scene's), each on `ranks` MPI ranks launched by `launcher` ("{n}": the count),
@@ -65,6 +66,8 @@ class Plan:
     scene: str
     out: Path
     set: list[str] = field(default_factory=list)
+    add: list[str] = field(default_factory=list)
+    remove: list[str] = field(default_factory=list)
     grid: dict | None = None
     cases: list | None = None
     t_end: float | None = None
@@ -82,7 +85,8 @@ class Plan:
             raise SceneError(f"sweep 't_end' = {self.t_end!r}: must be > 0 (seconds)")
         if self.max_wall_s is not None and not self.max_wall_s > 0:
             raise SceneError(f"sweep 'max_wall_s' = {self.max_wall_s!r}: must be > 0 (seconds)")
-        base = load(self.scene, self.set)  # a wrong key or value stops here, before any run
+        # a wrong key, value or block stops here, before any run
+        base = load(self.scene, self.set, self.add, self.remove)
         if self.cases is not None:
             points = [dict(case) for case in self.cases]
         elif self.grid is None:
@@ -104,7 +108,7 @@ class Plan:
 
     def config(self) -> dict:
         return {"scene": self.scene, "out": str(self.out), "set": list(self.set),
-                "grid": self.grid, "cases": self.cases, "t_end": self.t_end, "ranks": self.ranks,
+                "add": list(self.add), "remove": list(self.remove), "grid": self.grid, "cases": self.cases, "t_end": self.t_end, "ranks": self.ranks,
                 "launcher": self.launcher, "max_wall_s": self.max_wall_s}
 
     def write(self) -> Path:
@@ -138,8 +142,10 @@ class Plan:
             return exe + ["run", "--restart", str(self.folder(name))] + limits
         sets = [a for key, value in self.points[name].items()
                 for a in ("--set", f"{key}={_toml_value(value)}")]
-        return exe + ["run", self.scene, *sum((["--set", s] for s in self.set), []), *sets,
-                      "--out", str(self.folder(name)), *limits]
+        blocks = [a for b in self.add for a in ("--with", b)] + \
+            [a for b in self.remove for a in ("--without", b)]
+        return exe + ["run", self.scene, *blocks, *sum((["--set", s] for s in self.set), []),
+                      *sets, "--out", str(self.folder(name)), *limits]
 
 
 def _results_text(scene: dict) -> str:

@@ -92,6 +92,30 @@ def test_commands_fresh_resumed_and_on_several_ranks(tmp_path):
     assert limited.command("k1-1000", restart=True)[-4:] == ["--t-end", "0.1", "--max-wall", "60.0"]
 
 
+def test_a_sweep_with_a_block_added_runs_it_in_every_point(tmp_path):
+    """`--with surface_stress` of the figure scripts: each point's scene has the block, and its
+    command adds it as `fibrotaxis run --with` does; a block the scene lacks is refused."""
+    plan = Plan("fig6b", tmp_path, set=["surface_stress.gamma_sv=0.023"], add=["surface_stress"])
+    assert all(s.uses("surface_stress") for s in plan.scenes.values())
+    fresh = plan.command("k1-1000", restart=False)
+    assert fresh[fresh.index("--with"):][:2] == ["--with", "surface_stress"]
+    again = Plan.from_config(plan.config())
+    assert again.scene_text("k1-1000") == plan.scene_text("k1-1000")
+    without = Plan("fig3", tmp_path, remove=["fibers"], grid={"wetting.theta_deg": [120.0]})
+    assert not without.scenes["theta_deg-120"].uses("fibers")
+    with pytest.raises(SceneError, match="--without surface_stress"):
+        Plan("fig6b", tmp_path, remove=["surface_stress"])
+
+
+def test_a_figure_of_another_model_has_its_own_default_folder():
+    from fibrotaxis import reproduce as R
+    parse = R.parser("fig6b", "").parse_args
+    assert R.output_folder(parse([])) == Path("results/fig6b")
+    assert R.output_folder(parse(["--with", "surface_stress", "--without", "fibers"])) \
+        == Path("results/fig6b+surface_stress-fibers")
+    assert R.output_folder(parse(["--with", "surface_stress", "--out", "x"])) == Path("x")
+
+
 def _stub_run(folder: Path, status: str, velocity: float):
     folder.mkdir(parents=True)
     (folder / "scene.toml").write_text('[scene]\nname = "fig6b"\nphysics = []\n')
