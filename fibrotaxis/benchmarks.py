@@ -18,8 +18,9 @@ TUREK_HRON = {
 
 #: scene name -> quantity -> (mean, amplitude, frequency [Hz]) of the periodic state
 TUREK_HRON_PERIODIC = {
-    # CFD3's drag is printed with the lift's frequency, 4.3956; a drag oscillates at twice it
-    "turek_hron_cfd3": {"drag_N_per_m": (439.45, 5.6183, 2 * 4.3956),
+    # CFD3's drag at the shedding frequency, as printed: with the cylinder off the channel's
+    # centre line the drag oscillates at it, not only at twice it (ours does: 4.33 Hz, coarse)
+    "turek_hron_cfd3": {"drag_N_per_m": (439.45, 5.6183, 4.3956),
                         "lift_N_per_m": (-11.893, 437.81, 4.3956)},
     "turek_hron_csm3": {"ux_A_m": (-14.305e-3, 14.305e-3, 1.0995),
                         "uy_A_m": (-63.607e-3, 65.160e-3, 1.0995)},

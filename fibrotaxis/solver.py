@@ -2,7 +2,9 @@
 
 Newton with full steps (``newtonls`` + ``basic``), and when that fails the same solve again from
 the same start with the backtracking line search (``bt``: a full step from a non-equilibrium
-start can invert cells; ``bt`` also backs off from NaN/Inf); MUMPS LU by default. Backtracking
+start can invert cells; ``bt`` also backs off from NaN/Inf); MUMPS LU by default, or GMRES with
+PETSc's block preconditioner ``fieldsplit`` over named groups of fields (`NewtonOptions.fieldsplit`,
+`FIELDSPLIT_OPTIONS`; each block's solver set by ``-<prefix>fieldsplit_<block>_*`` options). Backtracking
 throughout costs more where it is not needed: near a kink of the residual (the fibers' tension
 switch) the full step raises ‖F‖ at first and still converges, while ``bt`` cuts it to a tenth
 at every iteration, creeping for 10–20 iterations where full steps take 3.
@@ -31,10 +33,39 @@ import dolfinx.fem.petsc
 from . import compat, tolerances as T
 from .genalpha import is_mixed
 
-__all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "field_dofs", "LU_OPTIONS"]
+__all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "field_dofs", "split_index_sets",
+           "fieldsplit_options", "LU_OPTIONS"]
 
 #: a direct solve by MUMPS' LU (PETSc options)
 LU_OPTIONS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
+
+
+def fieldsplit_options(blocks: list[str], kind: str = "multiplicative") -> dict:
+    """GMRES preconditioned by PCFIELDSPLIT over `blocks` (their names), combined as `kind`,
+    each block solved by MUMPS' LU: exact block solves, so that the GMRES iterations measure
+    the coupling between the blocks alone. The linear solves are tight (rtol 1e-10), so that
+    Newton converges as with LU."""
+    options = {"ksp_type": "gmres", "ksp_gmres_restart": 200, "ksp_rtol": 1e-10,
+               "ksp_max_it": 400, "pc_type": "fieldsplit", "pc_fieldsplit_type": kind}
+    for name in blocks:
+        options.update({f"fieldsplit_{name}_{k}": v for k, v in LU_OPTIONS.items()})
+    return options
+
+
+def split_name(group) -> str:
+    """A fieldsplit block's name: its fields' names joined by "_" (e.g. "v_p")."""
+    return "_".join(group)
+
+
+def split_index_sets(fields: dict[str, np.ndarray], groups, first: int, comm) -> dict:
+    """PCFIELDSPLIT's blocks: block name → the global indices (owned local dofs + `first`, the
+    rank's first global index) of its fields' dofs; `groups` lists the fields of each block
+    (None: one block per field)."""
+    groups = [[name] for name in fields] if groups is None else groups
+    return {split_name(g): PETSc.IS().createGeneral(
+                np.sort(np.concatenate([fields[n] for n in g])).astype(PETSc.IntType) + first,
+                comm=comm)
+            for g in groups}
 
 _REASONS = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if isinstance(v, int)}
 
@@ -51,6 +82,9 @@ class NewtonOptions:
     reuse_lu: int = 0
     #: the line search of a second try from the same start when a solve fails (None: none)
     fallback_linesearch: str | None = "bt"
+    #: the blocks of PCFIELDSPLIT, where the PETSc options ask for it: lists of field names
+    #: (None: one block per field)
+    fieldsplit: list | None = None
     prefix: str = "fibrotaxis_"
     #: defaults for the PETSc options database (under `prefix`); user settings win
     petsc: dict = field(default_factory=lambda: {
@@ -127,6 +161,12 @@ class NewtonSolver:
         snes.setTolerances(max_it=self.options.max_it)
         with self._our_options():
             snes.setFromOptions()
+        pc = snes.getKSP().getPC()
+        if pc.getType() == PETSc.PC.Type.FIELDSPLIT:
+            index_map = u.function_space.dofmap.index_map
+            first = index_map.local_range[0] * u.function_space.dofmap.index_map_bs
+            pc.setFieldSplitIS(*split_index_sets(self.fields, self.options.fieldsplit, first,
+                                                 self.comm).items())
         self.snes = snes
         self._factorised = False
         #: LU factorisations so far (one per Newton iteration unless `reuse_lu`)

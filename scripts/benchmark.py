@@ -75,7 +75,7 @@ def main():
         problem = P.build(s)
         d = problem.dimless
         P.set_initial_state(problem)
-        options = P.newton_options(s["numerics"])
+        options = P.newton_options(s)
         options.petsc["mat_mumps_icntl_7"] = args.ordering
         solver = P.newton_solver(problem, options)
         track = []

@@ -6,6 +6,7 @@ import pytest
 from mpi4py import MPI
 
 from fibrotaxis import blocks, problem as P, scene
+from fibrotaxis.solver import split_index_sets
 
 
 @pytest.fixture(scope="module")
@@ -31,16 +32,59 @@ def test_named_values_refuse_unknown_fields(fig3):
 
 
 def test_index_sets_partition_the_owned_dofs(fig3):
+    """The fieldsplit blocks, one per field or grouped, cover each owned dof once."""
     W = fig3.fields.W
     n_owned = W.dofmap.index_map.size_local
-    sets = fig3.fields.index_sets()
-    indices = np.concatenate([s.getIndices() for s in sets.values()])
-    assert list(sets) == list(fig3.fields.names)
-    assert len(indices) == n_owned and len(np.unique(indices)) == n_owned
     first = W.dofmap.index_map.local_range[0]
-    assert indices.min() == first and indices.max() == first + n_owned - 1
-    sizes = {name: s.getSize() for name, s in sets.items()}
+    for groups in (None, [["v", "p"], ["c", "mu"], ["u"]]):
+        sets = split_index_sets(fig3.fields.owned_dofs(), groups, first, MPI.COMM_SELF)
+        indices = np.concatenate([s.getIndices() for s in sets.values()])
+        assert len(indices) == n_owned and len(np.unique(indices)) == n_owned
+        assert indices.min() == first and indices.max() == first + n_owned - 1
+    assert list(sets) == ["v_p", "c_mu", "u"]
+    sizes = {name: s.getSize() for name, s in
+             split_index_sets(fig3.fields.owned_dofs(), None, first, MPI.COMM_SELF).items()}
+    assert list(sizes) == list(fig3.fields.names)
     assert sizes["c"] == sizes["mu"] == sizes["p"] and sizes["v"] == sizes["u"]   # P1, P2 pairs
+
+
+def test_the_fieldsplit_solver_gives_the_lu_solution():
+    """GMRES with the block preconditioner over the default blocks (fluid and solid [v, p, u],
+    the phase field [c, mu]; each by LU) ends the coarse Fig. 3 start-up where LU does, to
+    the Newton tolerance; each block is a named sub-solver, and GMRES iterates (the blocks'
+    coupling is not in the preconditioner), but few times (measured: 5-7 per solve)."""
+    from fibrotaxis.stepping import march
+    ends, solvers = {}, {}
+    for kind in ("lu", "fieldsplit"):
+        s = scene.load("fig3", {"numerics.eps": 40e-6, "numerics.dt": 5e-3,
+                                "numerics.time_stepping": "fixed", "numerics.linear_solver": kind})
+        p = P.build(s, MPI.COMM_SELF)
+        P.set_initial_state(p)
+        solvers[kind] = solver = P.newton_solver(p)
+        march(p.ga, solver, 4 * 5e-5 / p.dimless.time, P.time_policy(p))
+        ends[kind] = p.y.x.array.copy()
+    pc = solvers["fieldsplit"].snes.getKSP().getPC()
+    assert pc.getType() == "fieldsplit"
+    assert [k.getOptionsPrefix() for k in pc.getFieldSplitSubKSP()] == \
+        [f"fibrotaxis_fieldsplit_{b}_" for b in ("v_p_u", "c_mu")]
+    gmres = solvers["fieldsplit"].snes.getLinearSolveIterations()
+    newton = solvers["fieldsplit"].snes.getIterationNumber()
+    assert 2 * newton < gmres < 12 * newton
+    scale = np.abs(ends["lu"]).max()
+    assert np.abs(ends["fieldsplit"] - ends["lu"]).max() < 1e-5 * scale
+
+
+@pytest.mark.parametrize("groups, message", [
+    ([["v", "p"], ["c", "mu"]], "missing \\['u'\\]"),
+    ([["v", "p", "u"], ["c", "mu"], ["u"]], "twice \\['u'\\]"),
+    ([["v", "p"], ["c", "mu"], ["u", "T"]], "unknown \\['T'\\]"),
+    ([], "must be a list of non-empty lists"),
+])
+def test_fieldsplit_blocks_must_partition_the_fields(groups, message):
+    with pytest.raises(scene.SceneError, match="numerics.fieldsplit.*" + message):
+        scene.load("fig3", {"numerics.linear_solver": "fieldsplit", "numerics.fieldsplit": groups})
+    with pytest.raises(scene.SceneError, match="set it to 'fieldsplit'"):
+        scene.load("fig3", {"numerics.fieldsplit": [["v", "p"], ["c", "mu"], ["u"]]})
 
 
 def test_the_residual_has_one_term_per_used_block(fig3):

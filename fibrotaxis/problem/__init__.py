@@ -15,7 +15,8 @@ from mpi4py import MPI
 
 from fibrotaxis.meshing import build_mesh
 from fibrotaxis.parameters import dimensionless
-from fibrotaxis.solver import NewtonOptions, NewtonSolver
+from fibrotaxis.scene.rules import field_groups
+from fibrotaxis.solver import NewtonOptions, NewtonSolver, fieldsplit_options, split_name
 from fibrotaxis.stepping import policy_from_numerics
 
 from .initial import interface_profile, set_initial_state
@@ -35,12 +36,21 @@ def build(scene, comm=MPI.COMM_WORLD, dimless=None) -> Problem:
     return Problem(scene, build_mesh(scene, dimless.length, comm), dimless)
 
 
-def newton_options(numerics: dict) -> NewtonOptions:
-    """The scene's numerics.newton_* keys (the paper's tolerances by default)."""
+def newton_options(scene) -> NewtonOptions:
+    """The scene's numerics.newton_* keys (the paper's tolerances by default) and its linear
+    solver: LU, or GMRES over numerics.fieldsplit's blocks of fields (default: each physics
+    block's fields together)."""
+    numerics = scene["numerics"]
     options = NewtonOptions(rtol=numerics["newton_rtol"], atol=numerics["newton_atol"],
                             stol=numerics["newton_stol"], max_it=numerics["newton_max_it"],
                             reuse_lu=numerics["newton_reuse_lu"])
     options.petsc["snes_linesearch_type"] = numerics["newton_linesearch"]
+    if numerics["linear_solver"] == "fieldsplit":
+        groups = numerics["fieldsplit"] or field_groups(scene.physics)
+        options.fieldsplit = groups
+        del options.petsc["pc_factor_mat_solver_type"]
+        options.petsc.update(fieldsplit_options([split_name(g) for g in groups],
+                                                numerics["fieldsplit_type"]))
     return options
 
 
@@ -48,7 +58,7 @@ def newton_solver(problem: Problem, options: NewtonOptions | None = None) -> New
     """Newton on the problem's residual and conditions, converged per field by name."""
     return NewtonSolver(problem.residual, problem.y, problem.bcs,
                         fields=problem.fields.owned_dofs(),
-                        options=options or newton_options(problem.scene["numerics"]),
+                        options=options or newton_options(problem.scene),
                         form_compiler=problem.form_options, jit={"timeout": JIT_TIMEOUT_S})
 
 

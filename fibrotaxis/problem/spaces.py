@@ -7,7 +7,6 @@ from typing import Sequence
 
 import numpy as np
 import ufl
-from petsc4py import PETSc
 
 from fibrotaxis import compat
 from fibrotaxis.blocks import Field
@@ -90,10 +89,3 @@ class Fields:
         """Owned local dof indices of each field (the Newton solver's per-field norms)."""
         return dict(zip(self.names, field_dofs(self.W).values(), strict=True))
 
-    def index_sets(self) -> dict[str, PETSc.IS]:
-        """Global indices of each field's owned dofs, e.g. for PETSc's PCFIELDSPLIT
-        (``pc.setFieldSplitIS(*fields.index_sets().items())``)."""
-        first = self.W.dofmap.index_map.local_range[0] * self.W.dofmap.index_map_bs
-        comm = self.mesh.comm
-        return {name: PETSc.IS().createGeneral((dofs + first).astype(PETSc.IntType), comm=comm)
-                for name, dofs in self.owned_dofs().items()}

@@ -411,8 +411,51 @@ def _surface_energy(s: dict) -> None:
              f"{gamma * math.cos(math.radians(theta)):.4g} N/m")
 
 
+def field_groups(physics: list) -> list[list[str]]:
+    """The unknown fields of the blocks `physics` in the residual's order, grouped: the fields
+    of one block together, and blocks that share a field (the fluid's and the solid's v) as
+    one group, e.g. [["v", "p", "u"], ["c", "mu"]]. The fieldsplit preconditioner's default
+    blocks: a shared field is a strong coupling (split apart, the fluid and the solid take
+    GMRES hundreds of iterations; the phase field apart from them about 6; docs/results.md)."""
+    from fibrotaxis.blocks import BLOCKS
+    groups: list[list[str]] = []
+    for block in (BLOCKS[b] for b in BLOCKS if b in physics):
+        names = [f.name for f in block.fields]
+        if not names:
+            continue
+        sharing = [i for i, g in enumerate(groups) if set(g) & set(names)]
+        merged = list(dict.fromkeys([n for i in sharing for n in groups[i]] + names))
+        at = sharing[0] if sharing else len(groups)
+        groups = [g for i, g in enumerate(groups) if i not in sharing]
+        groups.insert(at, merged)
+    return groups
+
+
+def _fieldsplit(s: dict) -> None:
+    """The fieldsplit blocks partition the scene's fields: each field in exactly one block."""
+    groups = s["numerics"]["fieldsplit"]
+    if groups is None:
+        return
+    names = [n for g in field_groups(s["scene"]["physics"]) for n in g]
+    key = f"'numerics.fieldsplit' = {groups}"
+    if s["numerics"]["linear_solver"] != "fieldsplit":
+        fail(f"{key} is given, but 'numerics.linear_solver' = "
+             f"{s['numerics']['linear_solver']!r}: set it to 'fieldsplit' as well")
+    if not (groups and all(isinstance(g, list) and g and all(isinstance(n, str) for n in g)
+                           for g in groups)):
+        fail(f"{key}: must be a list of non-empty lists of field names (of {names})")
+    listed = [n for g in groups for n in g]
+    unknown = [n for n in listed if n not in names]
+    twice = sorted({n for n in listed if listed.count(n) > 1})
+    missing = [n for n in names if n not in listed]
+    if unknown or twice or missing:
+        fail(f"{key}: every field of the scene ({names}) must be in exactly one block"
+             + (f"; unknown {unknown}" if unknown else "") + (f"; twice {twice}" if twice else "")
+             + (f"; missing {missing}" if missing else ""))
+
+
 #: the cross-key rules, in the order they are checked (the first failure is reported)
 RULES = (_required_numbers, _time_keys, _channel_keys, _inflow, _tube, _layer_solid, _stiffness,
          _step_sizes, _resolution, _droplet_fits, _relaxed_cap_fits, _droplet_thick, _droplet_path,
          _follow_interface, _symmetric_mesh, _mesh_motion, _solid_alone, _static_wetting,
-         _surface_energy)
+         _surface_energy, _fieldsplit)

@@ -143,6 +143,20 @@ _CORE: dict[str, dict[str, Key]] = {
         "newton_linesearch": Key(str, "basic", choice("basic", "bt"),
                                  "Newton: full steps (a failed solve is redone with "
                                  "backtracking), or backtracking throughout"),
+        "linear_solver": Key(str, "lu", choice("lu", "fieldsplit"),
+                             "Newton's linear solves: MUMPS LU of the whole Jacobian, or GMRES "
+                             "preconditioned block by block over the fields "
+                             "(numerics.fieldsplit; each block by LU unless PETSc options "
+                             "-fibrotaxis_fieldsplit_<block>_* say otherwise)"),
+        "fieldsplit": Key(list, None, None,
+                          "fieldsplit: the blocks, each a list of field names, together every "
+                          "field once, e.g. [[\"v\", \"p\", \"u\"], [\"c\", \"mu\"]] "
+                          "(default: each physics block's fields together, and blocks that "
+                          "share a field in one, as in the example)"),
+        "fieldsplit_type": Key(str, "multiplicative",
+                               choice("multiplicative", "additive", "symmetric_multiplicative"),
+                               "fieldsplit: how the blocks are combined (block Gauss-Seidel, "
+                               "Jacobi, symmetric Gauss-Seidel)"),
         "mesh_extension": Key(FLOAT, 1e-9, positive,
                               "weight of the fluid mesh's harmonic extension (small: the "
                               "kinematic condition holds to that relative accuracy)"),
