@@ -52,7 +52,7 @@ def test_the_fieldsplit_solver_gives_the_lu_solution():
     """GMRES with the block preconditioner over the default blocks (fluid and solid [v, p, u],
     the phase field [c, mu]; each by LU) ends the coarse Fig. 3 start-up where LU does, to
     the Newton tolerance; each block is a named sub-solver, and GMRES iterates (the blocks'
-    coupling is not in the preconditioner), but few times (measured: 5-7 per solve)."""
+    coupling is not in the preconditioner), but few times (measured: 6-16 per Newton iteration)."""
     from fibrotaxis.stepping import march
     ends, solvers = {}, {}
     for kind in ("lu", "fieldsplit"):
