@@ -3,11 +3,12 @@
 Newton with full steps (``newtonls`` + ``basic``), and when that fails the same solve again from
 the same start with the backtracking line search (``bt``: a full step from a non-equilibrium
 start can invert cells; ``bt`` also backs off from NaN/Inf); MUMPS LU by default, or GMRES with
-PETSc's block preconditioner ``fieldsplit`` over named groups of fields (`NewtonOptions.fieldsplit`,
-`FIELDSPLIT_OPTIONS`; each block's solver set by ``-<prefix>fieldsplit_<block>_*`` options). Backtracking
-throughout costs more where it is not needed: near a kink of the residual (the fibers' tension
-switch) the full step raises ‖F‖ at first and still converges, while ``bt`` cuts it to a tenth
-at every iteration, creeping for 10–20 iterations where full steps take 3.
+PETSc's block preconditioner ``fieldsplit`` over named groups of fields
+(`NewtonOptions.fieldsplit`, `fieldsplit_options`; each block's solver set by
+``-<prefix>fieldsplit_<block>_*`` options). Backtracking throughout costs more where it is not
+needed: near a kink of the residual (the fibers' tension switch) the full step raises ‖F‖ at
+first and still converges, while ``bt`` cuts it to a tenth at every iteration, creeping for
+10–20 iterations where full steps take 3.
 Every PETSc option can be changed by prefix, e.g. ``-fibrotaxis_ksp_type gmres``, from the
 command line or ``PETSc.Options()``; options already set there take precedence over ours. Our
 defaults (`NewtonOptions.petsc`) enter the options database only while this solver reads it
@@ -34,7 +35,7 @@ from . import compat, tolerances as T
 from .genalpha import is_mixed
 
 __all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "field_dofs", "split_index_sets",
-           "fieldsplit_options", "LU_OPTIONS"]
+           "split_name", "fieldsplit_options", "LU_OPTIONS"]
 
 #: a direct solve by MUMPS' LU (PETSc options)
 LU_OPTIONS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
@@ -66,6 +67,7 @@ def split_index_sets(fields: dict[str, np.ndarray], groups, first: int, comm) ->
                 np.sort(np.concatenate([fields[n] for n in g])).astype(PETSc.IntType) + first,
                 comm=comm)
             for g in groups}
+
 
 _REASONS = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if isinstance(v, int)}
 

@@ -26,10 +26,12 @@ def _last_row(comm, add=(), **overrides):
         return summary, {k: float(v) for k, v in list(csv.DictReader(f))[-1].items()}
 
 
-@pytest.mark.parametrize("add, overrides", [((), {}), (("surface_stress",),
-                                                     {"surface_stress.gamma_sv": 0.023})])
+@pytest.mark.parametrize("add, overrides", [
+    ((), {}), (("surface_stress",), {"surface_stress.gamma_sv": 0.023}),
+    ((), {"numerics.linear_solver": "fieldsplit"})])
 def test_coupled_run_same_on_two_ranks_as_in_serial(add, overrides):
-    """The paper's model, and with the solid's surface stress (an interface-facet term)."""
+    """The paper's model; with the solid's surface stress (an interface-facet term); with the
+    block preconditioner (its blocks' index sets are per rank)."""
     par_summary, par = _last_row(MPI.COMM_WORLD, add, **overrides)
     ser_summary, ser = _last_row(MPI.COMM_SELF, add, **overrides)
     for key in ("x_c_um", "uy_L_um", "uy_R_um", "alpha_L_deg", "alpha_R_deg", "energy"):
