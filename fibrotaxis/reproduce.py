@@ -15,8 +15,8 @@ from .output import say
 from .scene import SceneError
 from .sweep import Plan, gather, snakemake
 
-__all__ = ["PAPER", "QUICK", "parser", "output_folder", "plan", "execute", "compare", "ratio_percent",
-           "printed_agrees", "printed_tolerance"]
+__all__ = ["PAPER", "QUICK", "parser", "output_folder", "plan", "execute", "compare",
+           "ratio_percent", "printed_agrees", "printed_tolerance"]
 
 #: what the paper reports in its text and captions (Bhopalam, Bueno & Gomez), per figure
 PAPER = {

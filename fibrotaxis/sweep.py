@@ -56,8 +56,8 @@ def point_name(overrides: dict) -> str:
 class Plan:
     """What to run: `scene` (a built-in name or a TOML path) with the physics blocks `add`
     added and `remove` left out (as `fibrotaxis run --with/--without`) and the overrides `set`
-    (a list of "key=value"), at each point of `grid` (dotted key → values; None: the scene's own
-    `[sweep.grid]`, or the scene alone where it has none) or at each of `cases` (a list of
+    (a list of "key=value"), at each point of `grid` (dotted key → values; None: the scene's
+    own `[sweep.grid]`, or the scene alone where it has none) or at each of `cases` (a list of
     override dicts: points that are no product, e.g. one parameter at a time), to `t_end` [s]
     (None: the scene's), each on `ranks` MPI ranks launched by `launcher` ("{n}": the count),
     each invocation for at most `max_wall_s` of wall time (None: no limit; a point so stopped
@@ -108,7 +108,8 @@ class Plan:
 
     def config(self) -> dict:
         return {"scene": self.scene, "out": str(self.out), "set": list(self.set),
-                "add": list(self.add), "remove": list(self.remove), "grid": self.grid, "cases": self.cases, "t_end": self.t_end, "ranks": self.ranks,
+                "add": list(self.add), "remove": list(self.remove), "grid": self.grid,
+                "cases": self.cases, "t_end": self.t_end, "ranks": self.ranks,
                 "launcher": self.launcher, "max_wall_s": self.max_wall_s}
 
     def write(self) -> Path:

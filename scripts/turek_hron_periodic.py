@@ -10,9 +10,9 @@ u_y(A), drag and lift over the last periods.
 Each case is one `fibrotaxis run` of `turek_hron_<case>` in OUT/<case>-<resolution>-dt<dt>
 (followed by the --set overrides, e.g. `_rho_inf-1`), with a checkpoint every 100 steps.
 Rerunning the command reuses a finished run and resumes an unfinished one (killed, or stopped by
---max-wall) from its last checkpoint; a folder that holds another scene is refused. The table gives our
-value and the reference for each quantity, the relative errors of amplitude and frequency, and
-the run's steps and wall time; OUT/periodic.json keeps it.
+--max-wall) from its last checkpoint; a folder that holds another scene is refused. The table
+gives our value and the reference for each quantity, the relative errors of amplitude and
+frequency, and the run's steps and wall time; OUT/periodic.json keeps it.
 """
 
 import argparse

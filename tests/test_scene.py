@@ -14,9 +14,9 @@ from fibrotaxis.scene import SceneError
 def test_every_builtin_scene_loads():
     names = scene.builtin_names()
     assert set(names) == {"fig2_3d", "fig3", "fig4_durotaxis", "fig5", "fig6a", "fig6b", "fig6c",
-                          "static_wetting", "capillary_tube", "rigid_droplet", "turek_hron_cfd1", "turek_hron_cfd3",
-                          "turek_hron_csm1", "turek_hron_csm3", "turek_hron_fsi1", "turek_hron_fsi2",
-                          "turek_hron_fsi3"}
+                          "static_wetting", "capillary_tube", "rigid_droplet", "turek_hron_cfd1",
+                          "turek_hron_cfd3", "turek_hron_csm1", "turek_hron_csm3", "turek_hron_fsi1",
+                          "turek_hron_fsi2", "turek_hron_fsi3"}
     for name in names:
         s = scene.load(name)
         assert s.name == name
