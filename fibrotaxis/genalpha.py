@@ -129,6 +129,12 @@ class GeneralizedAlpha:
             yds.append(ydni + self.alpha_m * (ydot_i - ydni))
         return tuple(ys), tuple(yds)
 
+    @property
+    def rate_factor(self):
+        """∂ẏ_{n+α_m}/∂y over ∂y_{n+α_f}/∂y, α_m/(α_f γ Δt) (UFL, following Δt): how much more
+        a differential field's rate weighs in the Jacobian than its stage value."""
+        return self.alpha_m / (self.alpha_f * self.gamma * self.dt)
+
     def end_values(self):
         """y_{n+1} (the unknown), split into sub-space components for a mixed space."""
         return ufl.split(self.y) if is_mixed(self.y.function_space) else self.y

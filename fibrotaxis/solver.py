@@ -41,30 +41,89 @@ __all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "field_dofs", "split
 LU_OPTIONS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
 
 
-def fieldsplit_options(blocks: list[str], kind: str = "multiplicative", schur=()) -> dict:
+def fieldsplit_options(blocks: list[str], kind: str = "multiplicative", schur=None,
+                       user=()) -> dict:
     """GMRES preconditioned by PCFIELDSPLIT over `blocks` (their names), combined as `kind`,
     each block solved by MUMPS' LU: exact block solves, so that the GMRES iterations measure
-    the coupling between the blocks alone; or, for the blocks of two fields in `schur` (lists
-    of field names), as the Schur complement of the second field in the first (full
-    factorisation, the complement preconditioned by A₁₁ − A₁₀ diag(A₀₀)⁻¹ A₀₁), each field by
-    one BoomerAMG V-cycle. The linear solves are tight (rtol 1e-10), so that Newton converges
-    as with LU."""
+    the coupling between the blocks alone; or, for the blocks in `schur` (block or group name
+    → its fields in two groups), as the Schur complement of the second group in the first
+    (full factorisation), each group split again if it is in `schur`, else solved by one
+    BoomerAMG V-cycle (one field) or LU (several). The complement is preconditioned by
+    A₁₁ − A₁₀ diag(A₀₀)⁻¹ A₀₁, or, for the blocks in `user`, by the caller's
+    `SumOfInverses`. The linear solves are tight (rtol 1e-10), so that Newton converges as
+    with LU."""
     options = {"ksp_type": "gmres", "ksp_gmres_restart": 200, "ksp_rtol": 1e-10,
                "ksp_max_it": 400, "pc_type": "fieldsplit", "pc_fieldsplit_type": kind}
-    nested = {split_name(pair): pair for pair in schur}
+    schur = schur or {}
+
+    def solve(prefix, name, fields):
+        if name not in schur:
+            if fields == 1:
+                return {prefix + "ksp_type": "preonly", prefix + "pc_type": "hypre"}
+            return {prefix + k: v for k, v in LU_OPTIONS.items()}
+        out = {prefix + "ksp_type": "preonly", prefix + "pc_type": "fieldsplit",
+               prefix + "pc_fieldsplit_type": "schur",
+               prefix + "pc_fieldsplit_schur_fact_type": "full"}
+        if name not in user:
+            out[prefix + "pc_fieldsplit_schur_precondition"] = "selfp"
+        for i, group in enumerate(schur[name]):
+            inner = f"{prefix}fieldsplit_{split_name(group)}_"
+            if i == 1 and name in user:
+                out.update({inner + "ksp_type": "preonly", inner + "pc_type": "python",
+                            inner + "pc_python_type": f"{__name__}.SumOfInverses"})
+            else:
+                out.update(solve(inner, split_name(group), len(group)))
+        return out
+
     for name in blocks:
-        if name not in nested:
-            options.update({f"fieldsplit_{name}_{k}": v for k, v in LU_OPTIONS.items()})
-            continue
-        block = f"fieldsplit_{name}_"
-        options.update({block + "ksp_type": "preonly", block + "pc_type": "fieldsplit",
-                        block + "pc_fieldsplit_type": "schur",
-                        block + "pc_fieldsplit_schur_fact_type": "full",
-                        block + "pc_fieldsplit_schur_precondition": "selfp"})
-        for f in nested[name]:
-            options.update({f"{block}fieldsplit_{f}_ksp_type": "preonly",
-                            f"{block}fieldsplit_{f}_pc_type": "hypre"})
+        options.update(solve(f"fieldsplit_{name}_", name, None))
     return options
+
+
+class SumOfInverses:
+    """A PETSc python preconditioner of a Schur complement S (the PC's operator),
+
+        y = Σᵢ Aᵢ⁻¹ x + z (zᵀx)/(zᵀSz),
+
+    the sum of the inverses of simpler operators, each Aᵢ⁻¹ by one BoomerAMG V-cycle (options
+    under ``<prefix>inverse_<i>_``), and S inverted exactly on the constant mode z (zero on the
+    rows Dirichlet conditions hold): a closed box leaves the pressure level to the solid's
+    compliance alone, an eigenvalue of the preconditioned complement 1e-4 of the others
+    (docs/results.md). The Aᵢ and z come with the preconditioning matrix (a `_Matrices`
+    shell, re-assembled with each Jacobian: then zᵀSz is recomputed, one solve of S's A₀₀)."""
+
+    def setUp(self, pc):
+        S, shell = pc.getOperators()
+        context = shell.getPythonContext()
+        if not hasattr(self, "ksps"):
+            self.ksps = []
+            for i, A in enumerate(context.matrices):
+                ksp = PETSc.KSP().create(A.getComm())
+                ksp.setOptionsPrefix(f"{pc.getOptionsPrefix()}inverse_{i}_")
+                ksp.setOperators(A)
+                ksp.setType("preonly")
+                ksp.getPC().setType("hypre")
+                ksp.setFromOptions()
+                self.ksps.append(ksp)
+            self._w = context.mode.duplicate()
+        self._z = context.mode
+        S.mult(self._z, self._w)
+        self._zSz = self._z.dot(self._w)
+
+    def apply(self, pc, x, y):
+        y.set(0.0)
+        for ksp in self.ksps:
+            ksp.solve(x, self._w)
+            y.axpy(1.0, self._w)
+        y.axpy(self._z.dot(x) / self._zSz, self._z)
+
+
+class _Matrices:
+    """The python context of a shell matrix that only carries a complement's approximation
+    (for SumOfInverses): its `matrices` and its constant `mode`."""
+
+    def __init__(self, mode):
+        self.matrices, self.mode = [], mode
 
 
 def split_name(group) -> str:
@@ -83,19 +142,21 @@ def split_index_sets(fields: dict[str, np.ndarray], groups, first: int, comm) ->
             for g in groups}
 
 
-def split_block(pc, sets: dict, fields: dict[str, np.ndarray], pair, first: int, comm) -> None:
-    """Split the PCFIELDSPLIT block of the fields `pair` into its fields, one inner block
-    each: their index sets in the block's own numbering (its rows on this rank follow those
-    of the lower ranks, in the order of the outer index set)."""
-    name = split_name(pair)
+def split_block(pc, sets: dict, fields: dict[str, np.ndarray], name: str, groups, first: int,
+                comm):
+    """Split the PCFIELDSPLIT block `name` into `groups` of its fields, one inner block each:
+    their index sets in the block's own numbering (its rows on this rank follow those of the
+    lower ranks, in the order of the outer index set). Returns the block's PC and the groups'
+    global index sets."""
     sub = pc.getFieldSplitSubKSP()[list(sets).index(name)].getPC()
     rows = sets[name].getIndices()
     offset = comm.exscan(len(rows)) or 0
-    own = split_index_sets(fields, [[f] for f in pair], first, comm)
+    own = split_index_sets(fields, groups, first, comm)
     sub.setType(PETSc.PC.Type.FIELDSPLIT)
-    sub.setFieldSplitIS(*[(f, PETSc.IS().createGeneral(
-        (np.searchsorted(rows, own[f].getIndices()) + offset).astype(PETSc.IntType), comm=comm))
-        for f in pair])
+    sub.setFieldSplitIS(*[(g, PETSc.IS().createGeneral(
+        (np.searchsorted(rows, s.getIndices()) + offset).astype(PETSc.IntType), comm=comm))
+        for g, s in own.items()])
+    return sub, own
 
 
 _REASONS = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if isinstance(v, int)}
@@ -116,8 +177,9 @@ class NewtonOptions:
     #: the blocks of PCFIELDSPLIT, where the PETSc options ask for it: lists of field names
     #: (None: one block per field)
     fieldsplit: list | None = None
-    #: blocks of two fields split further into their fields (`fieldsplit_options`' schur)
-    fieldsplit_schur: list = field(default_factory=list)
+    #: blocks split further as a Schur complement: block (or a split block's group) name →
+    #: its fields in two groups (`fieldsplit_options`' schur)
+    fieldsplit_schur: dict = field(default_factory=dict)
     prefix: str = "fibrotaxis_"
     #: defaults for the PETSc options database (under `prefix`); user settings win
     petsc: dict = field(default_factory=lambda: {
@@ -165,10 +227,15 @@ class NewtonSolver:
         names may be replaced, e.g. {"v": ..., "p": ...})
     form_compiler, jit
         FFCx and JIT options (e.g. {"quadrature_degree": 4})
+    schur_forms
+        field name → bilinear forms on u's space whose inverses, summed, approximate the
+        inverse of the field's Schur complement: the preconditioner of a
+        `NewtonOptions.fieldsplit_schur` block whose second group is that field alone
+        (`SumOfInverses`, with `fieldsplit_options`' user)
     """
 
     def __init__(self, F, u, bcs=(), J=None, fields=None, options: NewtonOptions | None = None,
-                 form_compiler=None, jit=None):
+                 form_compiler=None, jit=None, schur_forms=None):
         self.u = u
         self.options = options or NewtonOptions()
         self.problem = dolfinx.fem.petsc.NonlinearProblem(
@@ -179,6 +246,8 @@ class NewtonSolver:
         self._solution = self._x.copy()  # SNES's iterate, distinct from u's own vector
         self._b = dolfinx.fem.petsc.create_vector(self.problem.L)
         self._A = dolfinx.fem.petsc.create_matrix(self.problem.a)
+        self._approximations = []   # (index set, forms, matrices, shell context) per field
+        self._bcs = list(bcs)
 
         opts = PETSc.Options()
         self._ours = {self.options.prefix + key: value for key, value in self.options.petsc.items()
@@ -194,20 +263,76 @@ class NewtonSolver:
         snes.setTolerances(max_it=self.options.max_it)
         with self._our_options():
             snes.setFromOptions()
-        pc = snes.getKSP().getPC()
-        if pc.getType() == PETSc.PC.Type.FIELDSPLIT:
-            index_map = u.function_space.dofmap.index_map
-            first = index_map.local_range[0] * u.function_space.dofmap.index_map_bs
-            sets = split_index_sets(self.fields, self.options.fieldsplit, first, self.comm)
-            pc.setFieldSplitIS(*sets.items())
-            for pair in self.options.fieldsplit_schur:
-                split_block(pc, sets, self.fields, pair, first, self.comm)
         self.snes = snes
+        index_map = u.function_space.dofmap.index_map
+        self._first = index_map.local_range[0] * u.function_space.dofmap.index_map_bs
+        self._shells = {}   # fieldsplit block → its complement's approximation
+        for name, groups in self.options.fieldsplit_schur.items():
+            forms = (schur_forms or {}).get(groups[1][0]) if len(groups[1]) == 1 else None
+            if forms:
+                self._shells[name] = self._schur_approximation(
+                    groups[1][0], forms, compat.jit_kwargs(form_compiler, jit))
+        self._split()
         self._factorised = False
         #: LU factorisations so far (one per Newton iteration unless `reuse_lu`)
         self.factorisations = 0
         self._r0: dict[str, float] = {}
         self._r: dict[str, float] = {}
+
+    def _split(self):
+        """PCFIELDSPLIT's blocks and their inner splits, if the PC is a fieldsplit (again after
+        a reset of the PC, which drops them)."""
+        pc = self.snes.getKSP().getPC()
+        if pc.getType() != PETSc.PC.Type.FIELDSPLIT:
+            return
+        sets = split_index_sets(self.fields, self.options.fieldsplit, self._first, self.comm)
+        pc.setFieldSplitIS(*sets.items())
+        self._nest(pc, sets)
+
+    def _nest(self, pc, sets):
+        """Split the blocks of `pc` (name → global index set) that are Schur complements,
+        inner ones first: PETSc hands out a Schur split's sub-solvers only once set up."""
+        for name in [n for n in sets if n in self.options.fieldsplit_schur]:
+            groups = self.options.fieldsplit_schur[name]
+            sub, inner = split_block(pc, sets, self.fields, name, groups, self._first,
+                                     self.comm)
+            self._nest(sub, inner)
+            if name in self._shells:
+                # (PETSc takes the complement's matrix only once the type is Schur)
+                sub.setFieldSplitType(PETSc.PC.CompositeType.SCHUR)
+                sub.setFieldSplitSchurPreType(PETSc.PC.SchurPreType.USER, self._shells[name])
+
+    def _schur_approximation(self, name, forms, compile_options):
+        """A shell matrix on the field `name`'s dofs carrying its Schur approximation's
+        matrices (`SumOfInverses`), reassembled with every Jacobian."""
+        rows = split_index_sets(self.fields, [[name]], self._first, self.comm)[name]
+        n = len(self.fields[name])
+        ones = self._x.duplicate()
+        ones.set(1.0)
+        dolfinx.fem.petsc.set_bc(ones, self._bcs, scale=0.0)   # 0 where a condition holds
+        sub = ones.getSubVector(rows)
+        context = _Matrices(sub.copy())
+        ones.restoreSubVector(rows, sub)
+        shell = PETSc.Mat().createPython(((n, PETSc.DECIDE), (n, PETSc.DECIDE)), context,
+                                         comm=self.comm)
+        shell.setUp()
+        compiled = [dolfinx.fem.form(a, **compile_options) for a in forms]
+        self._approximations.append((rows, compiled, [dolfinx.fem.petsc.create_matrix(a)
+                                                      for a in compiled], shell))
+        return shell
+
+    def _assemble_approximations(self):
+        for rows, compiled, whole, shell in self._approximations:
+            context = shell.getPythonContext()
+            for i, (a, A) in enumerate(zip(compiled, whole)):
+                A.zeroEntries()
+                dolfinx.fem.petsc.assemble_matrix(A, a, bcs=self._bcs)
+                A.assemble()
+                if len(context.matrices) == i:
+                    context.matrices.append(A.createSubMatrix(rows, rows))
+                else:
+                    A.createSubMatrix(rows, rows, submat=context.matrices[i])
+            shell.assemble()    # a new state: the complement's preconditioner is set up again
 
     @contextmanager
     def _our_options(self):
@@ -236,6 +361,7 @@ class NewtonSolver:
     def _jacobian(self, snes, x, A, P):
         self._sync(x)
         self.problem.J(x, A)
+        self._assemble_approximations()
         if P is A:
             self.factorisations += 1
             return
@@ -301,6 +427,7 @@ class NewtonSolver:
         converged = error is None and reason > 0 and all(np.isfinite(list(self._r.values())))
         if not converged:   # a failed factorisation must not be the next solve's
             self.snes.getKSP().getPC().reset()
+            self._split()
             self._factorised = False
         return NewtonResult(converged=converged, iterations=self.snes.getIterationNumber(),
                             reason=error or _REASONS.get(reason, str(reason)),

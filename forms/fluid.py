@@ -33,6 +33,29 @@ def cauchy_stress(v, p, viscosity, ale, extra=None):
     return sigma if extra is None else sigma + extra
 
 
+#: δ of the shifted pressure Laplacian L_p + δ M (lengths in R): it lifts the Neumann
+#: Laplacian's constant null space; the preconditioned spectrum is the same for δ <= 0.1
+#: (docs/results.md, "The pressure's Schur complement")
+LAPLACIAN_SHIFT = 1e-2
+
+
+def pressure_schur(p, q, viscosity, rate_factor, ale, dx):
+    """Two forms whose inverses, summed, approximate the inverse of the pressure's Schur
+    complement S = B A⁻¹ Bᵀ, A ≈ κ M + η* L the momentum's Jacobian (κ the integrator's rate
+    factor; Cahouet & Chabard 1988):
+
+        S⁻¹ ≈ M_{1/η*}⁻¹ + κ (L_p + δ M)⁻¹
+
+    the viscous limit the pressure mass weighted by 1/η* (which follows the viscosity contrast
+    across the interface), the inertial one the pressure Laplacian. Steady (κ None): the
+    viscous one alone."""
+    viscous = p * q / viscosity * ale.weight * dx                        # M_{1/η*}
+    if rate_factor is None:
+        return [viscous]
+    laplacian = ufl.inner(ale.grad(p), ale.grad(q)) + LAPLACIAN_SHIFT * p * q
+    return [viscous, laplacian / rate_factor * ale.weight * dx]         # (L_p + δ M)/κ
+
+
 def gradient_outflow(v, phi, viscosity, n, ds):
     """− ∫ η* (∇v)ᵀn · φ ds on a fixed outlet: with it the natural condition of the symmetric
     form, σn = 0, becomes the do-nothing condition of the gradient form, (η* ∇v − p I) n = 0,

@@ -48,61 +48,131 @@ def test_index_sets_partition_the_owned_dofs(fig3):
     assert sizes["c"] == sizes["mu"] == sizes["p"] and sizes["v"] == sizes["u"]   # P1, P2 pairs
 
 
-def test_the_fieldsplit_solver_gives_the_lu_solution():
+def _start_up(overrides=None):
+    """The coarse Fig. 3 (eps = 40 um) after its first 4 fixed-step start-up steps (0.2 ms):
+    the end state and the solver."""
+    from fibrotaxis.stepping import march
+    s = scene.load("fig3", {"numerics.eps": 40e-6, "numerics.dt": 5e-3,
+                            "numerics.time_stepping": "fixed", **(overrides or {})})
+    p = P.build(s, MPI.COMM_SELF)
+    P.set_initial_state(p)
+    solver = P.newton_solver(p)
+    march(p.ga, solver, 4 * 5e-5 / p.dimless.time, P.time_policy(p))
+    return p.y.x.array.copy(), solver
+
+
+@pytest.fixture(scope="module")
+def lu_start_up():
+    return _start_up()[0]
+
+
+def _same_end(end, reference):
+    """The same state to the Newton tolerance."""
+    return np.abs(end - reference).max() < 1e-5 * np.abs(reference).max()
+
+
+def _gmres_per_newton(solver):
+    """GMRES iterations per Newton iteration of the last Newton solve."""
+    return solver.snes.getLinearSolveIterations() / solver.snes.getIterationNumber()
+
+
+def test_the_fieldsplit_solver_gives_the_lu_solution(lu_start_up):
     """GMRES with the block preconditioner over the default blocks (fluid and solid [v, p, u],
     the phase field [c, mu]; each by LU) ends the coarse Fig. 3 start-up where LU does, to
     the Newton tolerance; each block is a named sub-solver, and GMRES iterates (the blocks'
     coupling is not in the preconditioner), but few times (measured: 6-16 per Newton iteration)."""
-    from fibrotaxis.stepping import march
-    ends, solvers = {}, {}
-    for kind in ("lu", "fieldsplit"):
-        s = scene.load("fig3", {"numerics.eps": 40e-6, "numerics.dt": 5e-3,
-                                "numerics.time_stepping": "fixed", "numerics.linear_solver": kind})
-        p = P.build(s, MPI.COMM_SELF)
-        P.set_initial_state(p)
-        solvers[kind] = solver = P.newton_solver(p)
-        march(p.ga, solver, 4 * 5e-5 / p.dimless.time, P.time_policy(p))
-        ends[kind] = p.y.x.array.copy()
-    pc = solvers["fieldsplit"].snes.getKSP().getPC()
+    end, solver = _start_up({"numerics.linear_solver": "fieldsplit"})
+    pc = solver.snes.getKSP().getPC()
     assert pc.getType() == "fieldsplit"
     assert [k.getOptionsPrefix() for k in pc.getFieldSplitSubKSP()] == \
         [f"fibrotaxis_fieldsplit_{b}_" for b in ("v_p_u", "c_mu")]
-    gmres = solvers["fieldsplit"].snes.getLinearSolveIterations()
-    newton = solvers["fieldsplit"].snes.getIterationNumber()
-    assert 2 * newton < gmres < 12 * newton
-    scale = np.abs(ends["lu"]).max()
-    assert np.abs(ends["fieldsplit"] - ends["lu"]).max() < 1e-5 * scale
+    assert 2 < _gmres_per_newton(solver) < 12
+    assert _same_end(end, lu_start_up)
 
 
-def test_the_phase_field_by_algebraic_multigrid_gives_the_lu_solution():
+def test_the_phase_field_by_algebraic_multigrid_gives_the_lu_solution(lu_start_up):
     """numerics.fieldsplit_schur = [["c", "mu"]]: the phase-field block as the Schur complement
     of mu in c, each by one BoomerAMG cycle, no LU; the same start-up end as LU to the Newton
     tolerance, with more GMRES iterations than the exact block (measured on the first 8 steps:
     14, 16, 20 per Newton iteration on the coarse, medium, fine mesh, against about 10)."""
-    from fibrotaxis.stepping import march
-    ends = {}
-    for schur in (None, [["c", "mu"]]):
-        split = {} if schur is None else {"numerics.linear_solver": "fieldsplit",
-                                          "numerics.fieldsplit_schur": schur}
-        s = scene.load("fig3", {"numerics.eps": 40e-6, "numerics.dt": 5e-3,
-                                "numerics.time_stepping": "fixed", **split})
-        p = P.build(s, MPI.COMM_SELF)
-        P.set_initial_state(p)
-        solver = P.newton_solver(p)
-        march(p.ga, solver, 4 * 5e-5 / p.dimless.time, P.time_policy(p))
-        ends[schur is None] = p.y.x.array.copy()
+    end, solver = _start_up({"numerics.linear_solver": "fieldsplit",
+                             "numerics.fieldsplit_schur": [["c", "mu"]]})
     block = solver.snes.getKSP().getPC().getFieldSplitSubKSP()[1].getPC()
     assert block.getType() == "fieldsplit"
     assert [k.getPC().getType() for k in block.getFieldSplitSubKSP()] == ["hypre", "hypre"]
-    gmres, newton = solver.snes.getLinearSolveIterations(), solver.snes.getIterationNumber()
-    assert 4 * newton < gmres < 30 * newton
-    scale = np.abs(ends[True]).max()
-    assert np.abs(ends[False] - ends[True]).max() < 1e-5 * scale
+    assert 4 < _gmres_per_newton(solver) < 30
+    assert _same_end(end, lu_start_up)
+
+
+def test_the_pressure_by_its_schur_complement_gives_the_lu_solution(lu_start_up):
+    """numerics.fieldsplit_schur = [[["v", "u"], ["p"]]]: the fluid-solid block as the
+    pressure's Schur complement, preconditioned by the pressure mass weighted by 1/eta and
+    the pressure Laplacian (one BoomerAMG cycle each) and the exact constant mode; the same
+    start-up end as LU to the Newton tolerance. Measured over these 4 steps: 21 GMRES
+    iterations per Newton iteration (6 with the block by LU)."""
+    end, solver = _start_up({"numerics.linear_solver": "fieldsplit",
+                             "numerics.fieldsplit_schur": [[["v", "u"], ["p"]]]})
+    block = solver.snes.getKSP().getPC().getFieldSplitSubKSP()[0].getPC()
+    assert block.getType() == "fieldsplit"
+    a00, complement = block.getFieldSplitSubKSP()
+    assert a00.getOptionsPrefix() == "fibrotaxis_fieldsplit_v_p_u_fieldsplit_v_u_"
+    # still ours after several Jacobians (PETSc's options would make it BoomerAMG on A11)
+    assert complement.getPC().getType() == "python"
+    # no empty row where the solid pins p: an empty row corrupts BoomerAMG's set-up
+    for A in solver._approximations[0][3].getPythonContext().matrices:
+        assert np.abs(A.getDiagonal().array).min() > 0
+    assert 5 < _gmres_per_newton(solver) < 40
+    assert _same_end(end, lu_start_up)
+
+
+def test_the_sum_of_inverses_is_exact_on_the_constant_mode():
+    """SumOfInverses applies sum_i A_i^-1 x + z (z.x)/(z.S z): on diagonal A_i (which one
+    BoomerAMG cycle inverts exactly) the formula to round-off, so S z is mapped to z plus the
+    A_i^-1 S z; z is zero on the rows a condition holds."""
+    from petsc4py import PETSc
+    from fibrotaxis.solver import SumOfInverses, _Matrices
+    n = 6
+    dense = 2 * np.eye(n) - np.eye(n, k=1) - np.eye(n, k=-1) + 0.1 * np.eye(n)
+    aij = lambda a: PETSc.Mat().createAIJ((n, n), csr=(  # noqa: E731
+        np.arange(0, n * n + 1, n, dtype=PETSc.IntType),
+        np.tile(np.arange(n, dtype=PETSc.IntType), n), a.ravel()), comm=MPI.COMM_SELF)
+    S = aij(dense)
+    diagonals = [np.linspace(1, 2, n), np.linspace(3, 1, n)]
+    z = np.ones(n)
+    z[0] = 0.0
+    context = _Matrices(PETSc.Vec().createWithArray(z.copy(), comm=MPI.COMM_SELF))
+    context.matrices = [aij(np.diag(d)) for d in diagonals]
+    shell = PETSc.Mat().createPython((n, n), context, comm=MPI.COMM_SELF)
+    shell.setUp()
+    pc = PETSc.PC().createPython(SumOfInverses(), comm=MPI.COMM_SELF)
+    pc.setOperators(S, shell)
+    pc.setUp()
+    x = np.random.default_rng(1).standard_normal(n)
+    y = S.createVecLeft()
+    pc.apply(PETSc.Vec().createWithArray(x, comm=MPI.COMM_SELF), y)
+    expected = sum(x / d for d in diagonals) + z * (z @ x) / (z @ dense @ z)
+    assert np.allclose(y.array, expected, rtol=1e-12, atol=1e-12)
+
+
+def test_a_failed_solve_leaves_the_blocks_in_place():
+    """A failed Newton solve resets the preconditioner (a failed factorisation must not be
+    reused); the fieldsplit blocks are set again, so that the next solve works (PETSc's reset
+    drops them: its set-up would then stop, "must have at least two fields")."""
+    s = scene.load("fig3", {"numerics.eps": 40e-6, "numerics.linear_solver": "fieldsplit"})
+    p = P.build(s, MPI.COMM_SELF)
+    P.set_initial_state(p)
+    solver = P.newton_solver(p)
+    start = p.y.x.array.copy()
+    p.y.x.array[:] = np.nan
+    assert not solver.solve().converged
+    p.y.x.array[:] = start
+    assert solver.solve().converged
 
 
 @pytest.mark.parametrize("pairs, message", [
-    ([["c"]], "with two fields"), ([["mu", "c"]], "with two fields"),
-    ([["v", "p"]], "with two fields"),
+    ([["c"]], "with two fields"), ([["c", "c"]], "with two fields"),
+    ([["v", "p"]], "with two fields"), ([[["v"], ["p"]]], "in two groups"),
+    ([[["v", "u"], ["p", "u"]]], "in two groups"), ([[["v", "u", "p"], []]], "in two groups"),
 ])
 def test_a_schur_block_must_be_a_fieldsplit_block_of_two_fields(pairs, message):
     with pytest.raises(scene.SceneError, match="numerics.fieldsplit_schur.*" + message):

@@ -17,6 +17,8 @@ position::
     ctx.fluid_side     restriction of an interface integrand to its fluid cell
     ctx.material       the solid's strain energy (matrix and fiber families)
     ctx.rate_of(q)     the integrator's stage rate of a quantity q of ctx.end (None if steady)
+    ctx.rate_factor    ∂(stage rate)/∂(stage value) of a differential field, α_m/(α_f γ Δt)
+                       (None if steady)
     ctx.mesh, ctx.h_interface   the mesh and its size at the interfaces (lengths in R)
     ctx.dimless        the scene's numbers and scales (fibrotaxis.parameters)
     ctx.constant(v)    a Constant of v on the mesh (a number or a vector)
@@ -57,3 +59,7 @@ class Block:
     #: its term of the residual, term(ctx) -> ufl.Form; None for a block that only modifies
     #: another one (the fibers enter the solid's strain energy)
     term: Callable | None = None
+    #: approximations of the Schur complements of its algebraic fields, schur(ctx, trial) ->
+    #: {field: [bilinear forms]}: the sum of the forms' inverses approximates the inverse of
+    #: the field's complement (the preconditioner of `numerics.fieldsplit_schur`)
+    schur: Callable | None = None

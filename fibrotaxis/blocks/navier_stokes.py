@@ -47,6 +47,18 @@ def term(ctx):
     return F
 
 
+def pressure_schur(ctx, trial):
+    """The pressure's Schur complement approximated by the pressure mass and Laplacian
+    (`forms.fluid.pressure_schur`), at the current state. With a solid, p is pinned inside
+    it: a zero-weighted term there puts those rows in the matrices' sparsity, where the
+    conditions set the unit diagonal (as in the Jacobian; an empty row breaks the AMG)."""
+    forms = fluid.pressure_schur(trial.p, ctx.test.p, viscosity(ctx, ctx.Y), ctx.rate_factor,
+                                 ctx.ale, ctx.dx_fluid)
+    if ctx.deformable:
+        forms = [a + ctx.constant(0.0) * trial.p * ctx.test.p * ctx.dx_solid for a in forms]
+    return {"p": forms}
+
+
 BLOCK = Block(
     name="navier_stokes",
     doc="incompressible Navier-Stokes in ALE form (v P2, p P1)",
@@ -61,4 +73,5 @@ BLOCK = Block(
     fields=(Field("v", "Lagrange", 2, vector=True, algebraic=False),
             Field("p", "Lagrange", 1, vector=False, algebraic=True)),
     term=term,
+    schur=pressure_schur,
 )

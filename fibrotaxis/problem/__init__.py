@@ -15,7 +15,7 @@ from mpi4py import MPI
 
 from fibrotaxis.meshing import build_mesh
 from fibrotaxis.parameters import dimensionless
-from fibrotaxis.scene.rules import field_groups
+from fibrotaxis.scene.rules import field_groups, schur_groups
 from fibrotaxis.solver import NewtonOptions, NewtonSolver, fieldsplit_options, split_name
 from fibrotaxis.stepping import policy_from_numerics
 
@@ -36,10 +36,12 @@ def build(scene, comm=MPI.COMM_WORLD, dimless=None) -> Problem:
     return Problem(scene, build_mesh(scene, dimless.length, comm), dimless)
 
 
-def newton_options(scene) -> NewtonOptions:
+def newton_options(scene, schur_fields=()) -> NewtonOptions:
     """The scene's numerics.newton_* keys (the paper's tolerances by default) and its linear
     solver: LU, or GMRES over numerics.fieldsplit's blocks of fields (default: each physics
-    block's fields together)."""
+    block's fields together), blocks split as Schur complements by numerics.fieldsplit_schur,
+    that of a field of `schur_fields` (one the blocks approximate) preconditioned by the
+    approximation."""
     numerics = scene["numerics"]
     options = NewtonOptions(rtol=numerics["newton_rtol"], atol=numerics["newton_atol"],
                             stol=numerics["newton_stol"], max_it=numerics["newton_max_it"],
@@ -48,20 +50,31 @@ def newton_options(scene) -> NewtonOptions:
     if numerics["linear_solver"] == "fieldsplit":
         groups = numerics["fieldsplit"] or field_groups(scene.physics)
         options.fieldsplit = groups
-        options.fieldsplit_schur = numerics["fieldsplit_schur"] or []
+        entries = [schur_groups(e) for e in numerics["fieldsplit_schur"] or []]
+        # an entry splits a fieldsplit block or a group of another entry, named as that one
+        containers = groups + [g for entry in entries for g in entry]
+        options.fieldsplit_schur = {
+            split_name(next(g for g in containers if set(g) == set(first + second))):
+            (first, second) for first, second in entries}
+        user = [name for name, (_, second) in options.fieldsplit_schur.items()
+                if len(second) == 1 and second[0] in schur_fields]
         del options.petsc["pc_factor_mat_solver_type"]
         options.petsc.update(fieldsplit_options([split_name(g) for g in groups],
                                                 numerics["fieldsplit_type"],
-                                                options.fieldsplit_schur))
+                                                options.fieldsplit_schur, user))
     return options
 
 
 def newton_solver(problem: Problem, options: NewtonOptions | None = None) -> NewtonSolver:
-    """Newton on the problem's residual and conditions, converged per field by name."""
+    """Newton on the problem's residual and conditions, converged per field by name; a
+    Schur complement the blocks approximate (`Problem.schur_approximations`) preconditioned
+    by the approximation."""
+    approximations = problem.schur_approximations()
     return NewtonSolver(problem.residual, problem.y, problem.bcs,
                         fields=problem.fields.owned_dofs(),
-                        options=options or newton_options(problem.scene),
-                        form_compiler=problem.form_options, jit={"timeout": JIT_TIMEOUT_S})
+                        options=options or newton_options(problem.scene, set(approximations)),
+                        form_compiler=problem.form_options, jit={"timeout": JIT_TIMEOUT_S},
+                        schur_forms=approximations)
 
 
 def error_scales(problem: Problem) -> tuple:

@@ -90,7 +90,18 @@ class Problem:
             outlet=self.ds(T.OUTLET) if self.scene["geometry"]["kind"] == "turek_hron" else None,
             normal=ufl.FacetNormal(self.mesh), indicator=self.fluid_indicator,
             material=self.material, h_interface=self.dimless.geometry.h_interface,
-            rate_of=None if self.steady else self._track)
+            rate_of=None if self.steady else self._track,
+            rate_factor=None if self.steady else self.ga.rate_factor)
+
+    def schur_approximations(self) -> dict:
+        """field → bilinear forms whose inverses, summed, approximate the inverse of the
+        field's Schur complement (the blocks' `schur`), at the end values y_{n+1}."""
+        ctx = self.context(self.fields.split(self.y), self.fields.split(self.ga.ydot_n))
+        out = {}
+        for name, block in BLOCKS.items():
+            if self.scene.uses(name) and block.schur is not None:
+                out.update(block.schur(ctx, self.fields.trials()))
+        return out
 
     def state_context(self) -> Context:
         """The context at the last accepted state (y_n, ẏ_n): for the observables."""

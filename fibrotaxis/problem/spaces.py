@@ -85,6 +85,9 @@ class Fields:
     def tests(self) -> Named:
         return Named(self.names, ufl.TestFunctions(self.W))
 
+    def trials(self) -> Named:
+        return Named(self.names, ufl.TrialFunctions(self.W))
+
     def owned_dofs(self) -> dict[str, np.ndarray]:
         """Owned local dof indices of each field (the Newton solver's per-field norms)."""
         return dict(zip(self.names, field_dofs(self.W).values(), strict=True))

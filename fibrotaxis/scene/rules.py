@@ -472,20 +472,38 @@ def _fieldsplit(s: dict) -> None:
              + (f"; missing {missing}" if missing else ""))
 
 
+def schur_groups(entry) -> tuple[list[str], list[str]]:
+    """A numerics.fieldsplit_schur entry as its two groups of fields: ["c", "mu"] (a block of
+    two fields) or [["v", "u"], ["p"]]; ([], []) if it is neither."""
+    if isinstance(entry, list) and len(entry) == 2:
+        if all(isinstance(f, str) for f in entry):
+            return [entry[0]], [entry[1]]
+        if all(isinstance(g, list) and g and all(isinstance(f, str) for f in g) for g in entry):
+            return list(entry[0]), list(entry[1])
+    return [], []
+
+
 def _fieldsplit_schur(s: dict) -> None:
-    """Each block split as a Schur complement is one of the fieldsplit blocks, of two fields."""
-    pairs, num = s["numerics"]["fieldsplit_schur"], s["numerics"]
-    if pairs is None:
+    """Each block split as a Schur complement is one of the fieldsplit blocks, its fields in
+    two groups."""
+    entries, num = s["numerics"]["fieldsplit_schur"], s["numerics"]
+    if entries is None:
         return
-    key = f"'numerics.fieldsplit_schur' = {pairs}"
+    key = f"'numerics.fieldsplit_schur' = {entries}"
     if num["linear_solver"] != "fieldsplit":
         fail(f"{key} is given, but 'numerics.linear_solver' = {num['linear_solver']!r}: set "
              f"it to 'fieldsplit' as well")
     blocks = num["fieldsplit"] or field_groups(s["scene"]["physics"])
-    for pair in pairs:
-        if not (isinstance(pair, list) and len(pair) == 2 and pair in blocks):
-            fail(f"{key}: each entry must be one of the fieldsplit blocks {blocks} with two "
-                 f"fields; {pair!r} is not")
+    split = [schur_groups(entry) for entry in entries]
+    groups = [g for entry in split for g in entry if len(g) > 1]
+    for entry, (first, second) in zip(entries, split):
+        fields = first + second
+        if not (first and second and len(set(fields)) == len(fields)
+                and any(set(b) == set(fields) for b in blocks + groups)):
+            fail(f"{key}: each entry must be one of the fieldsplit blocks {blocks} (or a group "
+                 f"of another entry) with two fields (e.g. [\"c\", \"mu\"]: the complement of "
+                 f"mu), or its fields in two groups (e.g. [[\"v\", \"u\"], [\"p\"]]: the "
+                 f"complement of p); {entry!r} is not")
 
 
 #: the cross-key rules, in the order they are checked (the first failure is reported)

@@ -158,10 +158,12 @@ _CORE: dict[str, dict[str, Key]] = {
                           "(default: each physics block's fields together, and blocks that "
                           "share a field in one, as in the example)"),
         "fieldsplit_schur": Key(list, None, None,
-                                "fieldsplit: blocks of two fields solved without LU, as the "
-                                "Schur complement of the second field in the first, each field "
-                                "by one algebraic multigrid cycle (BoomerAMG), e.g. "
-                                "[[\"c\", \"mu\"]]: the phase field"),
+                                "fieldsplit: blocks split as the Schur complement of their "
+                                "second group of fields in the first, a group of one field by "
+                                "one algebraic multigrid cycle (BoomerAMG), of several by LU: "
+                                "[\"c\", \"mu\"] (the phase field without LU), "
+                                "[[\"v\", \"u\"], [\"p\"]] (the pressure's complement, "
+                                "preconditioned by its mass and Laplacian)"),
         "fieldsplit_type": Key(str, "multiplicative",
                                choice("multiplicative", "additive", "symmetric_multiplicative"),
                                "fieldsplit: how the blocks are combined (block Gauss-Seidel, "
