@@ -125,6 +125,27 @@ def test_the_pressure_by_its_schur_complement_gives_the_lu_solution(lu_start_up)
     assert _same_end(end, lu_start_up)
 
 
+def test_a_group_of_a_schur_split_may_be_split_again():
+    """[[["v", "u"], ["p"]], [["u"], ["v"]]]: the group [v, u] of the pressure's split is split
+    again (named as that group), each field by BoomerAMG, the pressure's complement by ours;
+    the order of an entry's fields does not matter for finding its block."""
+    from fibrotaxis.problem import newton_options
+    s = scene.load("fig3", {"numerics.linear_solver": "fieldsplit",
+                            "numerics.fieldsplit_schur": [[["v", "u"], ["p"]], [["u"], ["v"]],
+                                                          ["mu", "c"]]})
+    options = newton_options(s, {"p"})
+    assert options.fieldsplit_schur == {"v_p_u": (["v", "u"], ["p"]),
+                                        "v_u": (["u"], ["v"]), "c_mu": (["mu"], ["c"])}
+    petsc = options.petsc
+    outer, inner = "fieldsplit_v_p_u_", "fieldsplit_v_p_u_fieldsplit_v_u_"
+    assert petsc[outer + "fieldsplit_p_pc_type"] == "python"
+    assert outer + "pc_fieldsplit_schur_precondition" not in petsc     # ours, not PETSc's
+    assert petsc[inner + "pc_fieldsplit_type"] == "schur"
+    assert petsc[inner + "pc_fieldsplit_schur_precondition"] == "selfp"
+    assert petsc[inner + "fieldsplit_u_pc_type"] == petsc[inner + "fieldsplit_v_pc_type"] == "hypre"
+    assert petsc["fieldsplit_c_mu_fieldsplit_mu_pc_type"] == "hypre"
+
+
 def test_the_sum_of_inverses_is_exact_on_the_constant_mode():
     """SumOfInverses applies sum_i A_i^-1 x + z (z.x)/(z.S z): on diagonal A_i (which one
     BoomerAMG cycle inverts exactly) the formula to round-off, so S z is mapped to z plus the
