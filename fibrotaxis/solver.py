@@ -309,7 +309,7 @@ class NewtonSolver:
         n = len(self.fields[name])
         ones = self._x.duplicate()
         ones.set(1.0)
-        dolfinx.fem.petsc.set_bc(ones, self._bcs, scale=0.0)   # 0 where a condition holds
+        dolfinx.fem.petsc.set_bc(ones, self._bcs, None, 0.0)  # scaled by 0: 0 where held
         sub = ones.getSubVector(rows)
         context = _Matrices(sub.copy())
         ones.restoreSubVector(rows, sub)
