@@ -56,7 +56,7 @@ def fieldsplit_options(blocks: list[str], kind: str = "multiplicative", schur=No
                "ksp_max_it": 400, "pc_type": "fieldsplit", "pc_fieldsplit_type": kind}
     schur = schur or {}
 
-    def solve(prefix, name, fields):
+    def solver_of(prefix, name, fields):
         if name not in schur:
             if fields == 1:
                 return {prefix + "ksp_type": "preonly", prefix + "pc_type": "hypre"}
@@ -72,11 +72,11 @@ def fieldsplit_options(blocks: list[str], kind: str = "multiplicative", schur=No
                 out.update({inner + "ksp_type": "preonly", inner + "pc_type": "python",
                             inner + "pc_python_type": f"{__name__}.SumOfInverses"})
             else:
-                out.update(solve(inner, split_name(group), len(group)))
+                out.update(solver_of(inner, split_name(group), len(group)))
         return out
 
     for name in blocks:
-        options.update(solve(f"fieldsplit_{name}_", name, None))
+        options.update(solver_of(f"fieldsplit_{name}_", name, None))
     return options
 
 
@@ -180,6 +180,9 @@ class NewtonOptions:
     #: blocks split further as a Schur complement: block (or a split block's group) name →
     #: its fields in two groups (`fieldsplit_options`' schur)
     fieldsplit_schur: dict = field(default_factory=dict)
+    #: the blocks of `fieldsplit_schur` whose complement (one field) the caller's forms
+    #: precondition (`fieldsplit_options`' user; NewtonSolver's schur_forms)
+    fieldsplit_user: list = field(default_factory=list)
     prefix: str = "fibrotaxis_"
     #: defaults for the PETSc options database (under `prefix`); user settings win
     petsc: dict = field(default_factory=lambda: {
@@ -230,8 +233,8 @@ class NewtonSolver:
     schur_forms
         field name → bilinear forms on u's space whose inverses, summed, approximate the
         inverse of the field's Schur complement: the preconditioner of a
-        `NewtonOptions.fieldsplit_schur` block whose second group is that field alone
-        (`SumOfInverses`, with `fieldsplit_options`' user)
+        `NewtonOptions.fieldsplit_user` block (whose second group is that field alone;
+        `SumOfInverses`)
     """
 
     def __init__(self, F, u, bcs=(), J=None, fields=None, options: NewtonOptions | None = None,
@@ -267,11 +270,10 @@ class NewtonSolver:
         index_map = u.function_space.dofmap.index_map
         self._first = index_map.local_range[0] * u.function_space.dofmap.index_map_bs
         self._shells = {}   # fieldsplit block → its complement's approximation
-        for name, groups in self.options.fieldsplit_schur.items():
-            forms = (schur_forms or {}).get(groups[1][0]) if len(groups[1]) == 1 else None
-            if forms:
-                self._shells[name] = self._schur_approximation(
-                    groups[1][0], forms, compat.jit_kwargs(form_compiler, jit))
+        for name in self.options.fieldsplit_user:
+            (field_name,) = self.options.fieldsplit_schur[name][1]
+            self._shells[name] = self._schur_approximation(
+                field_name, schur_forms[field_name], compat.jit_kwargs(form_compiler, jit))
         self._split()
         self._factorised = False
         #: LU factorisations so far (one per Newton iteration unless `reuse_lu`)

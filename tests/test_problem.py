@@ -136,6 +136,7 @@ def test_a_group_of_a_schur_split_may_be_split_again():
     options = newton_options(s, {"p"})
     assert options.fieldsplit_schur == {"v_p_u": (["v", "u"], ["p"]),
                                         "v_u": (["u"], ["v"]), "c_mu": (["mu"], ["c"])}
+    assert options.fieldsplit_user == ["v_p_u"]
     petsc = options.petsc
     outer, inner = "fieldsplit_v_p_u_", "fieldsplit_v_p_u_fieldsplit_v_u_"
     assert petsc[outer + "fieldsplit_p_pc_type"] == "python"

@@ -15,7 +15,7 @@ from mpi4py import MPI
 
 from fibrotaxis.meshing import build_mesh
 from fibrotaxis.parameters import dimensionless
-from fibrotaxis.scene.rules import field_groups, schur_groups
+from fibrotaxis.scene.rules import field_groups, schur_container, schur_groups
 from fibrotaxis.solver import NewtonOptions, NewtonSolver, fieldsplit_options, split_name
 from fibrotaxis.stepping import policy_from_numerics
 
@@ -51,17 +51,16 @@ def newton_options(scene, schur_fields=()) -> NewtonOptions:
         groups = numerics["fieldsplit"] or field_groups(scene.physics)
         options.fieldsplit = groups
         entries = [schur_groups(e) for e in numerics["fieldsplit_schur"] or []]
-        # an entry splits a fieldsplit block or a group of another entry, named as that one
-        containers = groups + [g for entry in entries for g in entry]
-        options.fieldsplit_schur = {
-            split_name(next(g for g in containers if set(g) == set(first + second))):
-            (first, second) for first, second in entries}
-        user = [name for name, (_, second) in options.fieldsplit_schur.items()
-                if len(second) == 1 and second[0] in schur_fields]
+        # an entry is named as the fieldsplit block, or the group of another entry, it splits
+        options.fieldsplit_schur = {split_name(schur_container(entry, groups, entries)): entry
+                                    for entry in entries}
+        options.fieldsplit_user = [name for name, (_, second) in options.fieldsplit_schur.items()
+                                   if len(second) == 1 and second[0] in schur_fields]
         del options.petsc["pc_factor_mat_solver_type"]
         options.petsc.update(fieldsplit_options([split_name(g) for g in groups],
                                                 numerics["fieldsplit_type"],
-                                                options.fieldsplit_schur, user))
+                                                options.fieldsplit_schur,
+                                                options.fieldsplit_user))
     return options
 
 

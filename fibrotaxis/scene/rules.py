@@ -483,6 +483,14 @@ def schur_groups(entry) -> tuple[list[str], list[str]]:
     return [], []
 
 
+def schur_container(entry, blocks, entries):
+    """The fieldsplit block, or the group of another of the `entries` (each as its two groups),
+    that `entry` (two groups) splits: the one with its fields; None if there is none."""
+    fields = set(entry[0] + entry[1])
+    groups = [g for other in entries for g in other if len(g) > 1]
+    return next((g for g in blocks + groups if set(g) == fields), None)
+
+
 def _fieldsplit_schur(s: dict) -> None:
     """Each block split as a Schur complement is one of the fieldsplit blocks, its fields in
     two groups."""
@@ -495,11 +503,10 @@ def _fieldsplit_schur(s: dict) -> None:
              f"it to 'fieldsplit' as well")
     blocks = num["fieldsplit"] or field_groups(s["scene"]["physics"])
     split = [schur_groups(entry) for entry in entries]
-    groups = [g for entry in split for g in entry if len(g) > 1]
     for entry, (first, second) in zip(entries, split):
         fields = first + second
         if not (first and second and len(set(fields)) == len(fields)
-                and any(set(b) == set(fields) for b in blocks + groups)):
+                and schur_container((first, second), blocks, split) is not None):
             fail(f"{key}: each entry must be one of the fieldsplit blocks {blocks} (or a group "
                  f"of another entry) with two fields (e.g. [\"c\", \"mu\"]: the complement of "
                  f"mu), or its fields in two groups (e.g. [[\"v\", \"u\"], [\"p\"]]: the "
