@@ -41,25 +41,34 @@ __all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "field_dofs", "split
 LU_OPTIONS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
 
 
+#: BoomerAMG on a field of several components: coarsened by nodes (a node's components
+#: together) and interpolated as a vector (docs/results.md: on the velocity's complement
+#: 17 GMRES iterations per Newton iteration against 35 with the components coarsened apart)
+NODAL_AMG = {"pc_hypre_boomeramg_nodal_coarsen": 6, "pc_hypre_boomeramg_vec_interp_variant": 2}
+
+
 def fieldsplit_options(blocks: list[str], kind: str = "multiplicative", schur=None,
-                       user=()) -> dict:
+                       user=None, vectors=()) -> dict:
     """GMRES preconditioned by PCFIELDSPLIT over `blocks` (their names), combined as `kind`,
     each block solved by MUMPS' LU: exact block solves, so that the GMRES iterations measure
     the coupling between the blocks alone; or, for the blocks in `schur` (block or group name
     → its fields in two groups), as the Schur complement of the second group in the first
     (full factorisation), each group split again if it is in `schur`, else solved by one
     BoomerAMG V-cycle (one field) or LU (several). The complement is preconditioned by
-    A₁₁ − A₁₀ diag(A₀₀)⁻¹ A₀₁, or, for the blocks in `user`, by the caller's
-    `SumOfInverses`. The linear solves are tight (rtol 1e-10), so that Newton converges as
-    with LU."""
+    A₁₁ − A₁₀ diag(A₀₀)⁻¹ A₀₁, or, for the blocks in `user` (name → "inverses" or "added"),
+    by the caller's approximation: `SumOfInverses`, or its matrix in place of PETSc's. The
+    BoomerAMG of a field in `vectors` (several components) is nodal (`NODAL_AMG`). The
+    linear solves are tight (rtol 1e-10), so that Newton converges as with LU."""
     options = {"ksp_type": "gmres", "ksp_gmres_restart": 200, "ksp_rtol": 1e-10,
                "ksp_max_it": 400, "pc_type": "fieldsplit", "pc_fieldsplit_type": kind}
-    schur = schur or {}
+    schur, user = schur or {}, user or {}
 
     def solver_of(prefix, name, fields):
         if name not in schur:
             if fields == 1:
-                return {prefix + "ksp_type": "preonly", prefix + "pc_type": "hypre"}
+                nodal = NODAL_AMG if name in vectors else {}
+                return {prefix + k: v for k, v in
+                        {"ksp_type": "preonly", "pc_type": "hypre", **nodal}.items()}
             return {prefix + k: v for k, v in LU_OPTIONS.items()}
         out = {prefix + "ksp_type": "preonly", prefix + "pc_type": "fieldsplit",
                prefix + "pc_fieldsplit_type": "schur",
@@ -68,7 +77,7 @@ def fieldsplit_options(blocks: list[str], kind: str = "multiplicative", schur=No
             out[prefix + "pc_fieldsplit_schur_precondition"] = "selfp"
         for i, group in enumerate(schur[name]):
             inner = f"{prefix}fieldsplit_{split_name(group)}_"
-            if i == 1 and name in user:
+            if i == 1 and user.get(name) == "inverses":
                 out.update({inner + "ksp_type": "preonly", inner + "pc_type": "python",
                             inner + "pc_python_type": f"{__name__}.SumOfInverses"})
             else:
@@ -131,19 +140,29 @@ def split_name(group) -> str:
     return "_".join(group)
 
 
-def split_index_sets(fields: dict[str, np.ndarray], groups, first: int, comm) -> dict:
+def split_index_sets(fields: dict[str, np.ndarray], groups, first: int, comm,
+                     components=None) -> dict:
     """PCFIELDSPLIT's blocks: block name → the global indices (owned local dofs + `first`, the
     rank's first global index) of its fields' dofs; `groups` lists the fields of each block
-    (None: one block per field)."""
+    (None: one block per field). A block of one field of several `components` (name →
+    number; its nodes' components consecutive dofs) has them as its block size, which
+    BoomerAMG's nodal coarsening reads."""
     groups = [[name] for name in fields] if groups is None else groups
-    return {split_name(g): PETSc.IS().createGeneral(
-                np.sort(np.concatenate([fields[n] for n in g])).astype(PETSc.IntType) + first,
-                comm=comm)
-            for g in groups}
+    out = {}
+    for g in groups:
+        dofs = np.sort(np.concatenate([fields[n] for n in g])).astype(PETSc.IntType)
+        out[split_name(g)] = index_set = PETSc.IS().createGeneral(dofs + first, comm=comm)
+        bs = (components or {}).get(g[0], 1) if len(g) == 1 else 1
+        if bs > 1:
+            nodes = dofs.reshape(-1, bs)
+            if not (nodes == nodes[:, :1] + np.arange(bs)).all():
+                raise ValueError(f"the {bs} components of field {g[0]!r} are not consecutive dofs")
+            index_set.setBlockSize(bs)
+    return out
 
 
 def split_block(pc, sets: dict, fields: dict[str, np.ndarray], name: str, groups, first: int,
-                comm):
+                comm, components=None):
     """Split the PCFIELDSPLIT block `name` into `groups` of its fields, one inner block each:
     their index sets in the block's own numbering (its rows on this rank follow those of the
     lower ranks, in the order of the outer index set). Returns the block's PC and the groups'
@@ -151,11 +170,15 @@ def split_block(pc, sets: dict, fields: dict[str, np.ndarray], name: str, groups
     sub = pc.getFieldSplitSubKSP()[list(sets).index(name)].getPC()
     rows = sets[name].getIndices()
     offset = comm.exscan(len(rows)) or 0
-    own = split_index_sets(fields, groups, first, comm)
+    own = split_index_sets(fields, groups, first, comm, components)
     sub.setType(PETSc.PC.Type.FIELDSPLIT)
-    sub.setFieldSplitIS(*[(g, PETSc.IS().createGeneral(
-        (np.searchsorted(rows, s.getIndices()) + offset).astype(PETSc.IntType), comm=comm))
-        for g, s in own.items()])
+    inner = []
+    for g, s in own.items():
+        index_set = PETSc.IS().createGeneral(
+            (np.searchsorted(rows, s.getIndices()) + offset).astype(PETSc.IntType), comm=comm)
+        index_set.setBlockSize(s.getBlockSize())
+        inner.append((g, index_set))
+    sub.setFieldSplitIS(*inner)
     return sub, own
 
 
@@ -181,8 +204,9 @@ class NewtonOptions:
     #: its fields in two groups (`fieldsplit_options`' schur)
     fieldsplit_schur: dict = field(default_factory=dict)
     #: the blocks of `fieldsplit_schur` whose complement (one field) the caller's forms
-    #: precondition (`fieldsplit_options`' user; NewtonSolver's schur_forms)
-    fieldsplit_user: list = field(default_factory=list)
+    #: precondition, and how: "inverses" or "added" (`fieldsplit_options`' user;
+    #: NewtonSolver's schur_forms)
+    fieldsplit_user: dict = field(default_factory=dict)
     prefix: str = "fibrotaxis_"
     #: defaults for the PETSc options database (under `prefix`); user settings win
     petsc: dict = field(default_factory=lambda: {
@@ -231,25 +255,32 @@ class NewtonSolver:
     form_compiler, jit
         FFCx and JIT options (e.g. {"quadrature_degree": 4})
     schur_forms
-        field name → bilinear forms on u's space whose inverses, summed, approximate the
-        inverse of the field's Schur complement: the preconditioner of a
-        `NewtonOptions.fieldsplit_user` block (whose second group is that field alone;
-        `SumOfInverses`)
+        field name → (kind, bilinear forms on u's space) approximating the field's Schur
+        complement S, the preconditioner of a `NewtonOptions.fieldsplit_user` block whose
+        second group is that field alone: kind "inverses", S⁻¹ ≈ the sum of the forms'
+        inverses (`SumOfInverses`); "added", S ≈ the Jacobian's block of the field plus the
+        one form's, a matrix the complement's own solver (BoomerAMG) takes in place of PETSc's
+        A₁₁ − A₁₀ diag(A₀₀)⁻¹ A₀₁
+    components
+        field name → its number of components, consecutive dofs of each node (a block of one
+        field has them as its block size: BoomerAMG's nodal coarsening)
     """
 
     def __init__(self, F, u, bcs=(), J=None, fields=None, options: NewtonOptions | None = None,
-                 form_compiler=None, jit=None, schur_forms=None):
+                 form_compiler=None, jit=None, schur_forms=None, components=None):
         self.u = u
         self.options = options or NewtonOptions()
         self.problem = dolfinx.fem.petsc.NonlinearProblem(
             F, u, list(bcs), J, **compat.jit_kwargs(form_compiler, jit))
         self.fields = fields if fields is not None else field_dofs(u.function_space)
+        self.components = components or {}
         self.comm = u.function_space.mesh.comm
         self._x = compat.petsc_vec(u)
         self._solution = self._x.copy()  # SNES's iterate, distinct from u's own vector
         self._b = dolfinx.fem.petsc.create_vector(self.problem.L)
         self._A = dolfinx.fem.petsc.create_matrix(self.problem.a)
-        self._approximations = []   # (index set, forms, matrices, shell context) per field
+        self._approximations = []   # (index set, forms, matrices, shell) per "inverses" field
+        self._added = []            # [index set, form, its matrix, its block, the field's matrix]
         self._bcs = list(bcs)
 
         opts = PETSc.Options()
@@ -269,11 +300,14 @@ class NewtonSolver:
         self.snes = snes
         index_map = u.function_space.dofmap.index_map
         self._first = index_map.local_range[0] * u.function_space.dofmap.index_map_bs
-        self._shells = {}   # fieldsplit block → its complement's approximation
-        for name in self.options.fieldsplit_user:
+        self._complements = {}   # fieldsplit block → the matrix preconditioning its complement
+        for name, kind in self.options.fieldsplit_user.items():
             (field_name,) = self.options.fieldsplit_schur[name][1]
-            self._shells[name] = self._schur_approximation(
-                field_name, schur_forms[field_name], compat.jit_kwargs(form_compiler, jit))
+            given, forms = schur_forms[field_name]
+            assert given == kind, (name, given, kind)
+            compiled = [dolfinx.fem.form(a, **compat.jit_kwargs(form_compiler, jit)) for a in forms]
+            self._complements[name] = (self._inverses if kind == "inverses" else self._added_to)(
+                field_name, compiled)
         self._split()
         self._factorised = False
         #: LU factorisations so far (one per Newton iteration unless `reuse_lu`)
@@ -287,7 +321,8 @@ class NewtonSolver:
         pc = self.snes.getKSP().getPC()
         if pc.getType() != PETSc.PC.Type.FIELDSPLIT:
             return
-        sets = split_index_sets(self.fields, self.options.fieldsplit, self._first, self.comm)
+        sets = split_index_sets(self.fields, self.options.fieldsplit, self._first, self.comm,
+                                self.components)
         pc.setFieldSplitIS(*sets.items())
         self._nest(pc, sets)
 
@@ -297,17 +332,22 @@ class NewtonSolver:
         for name in [n for n in sets if n in self.options.fieldsplit_schur]:
             groups = self.options.fieldsplit_schur[name]
             sub, inner = split_block(pc, sets, self.fields, name, groups, self._first,
-                                     self.comm)
+                                     self.comm, self.components)
             self._nest(sub, inner)
-            if name in self._shells:
+            if name in self._complements:
                 # (PETSc takes the complement's matrix only once the type is Schur)
                 sub.setFieldSplitType(PETSc.PC.CompositeType.SCHUR)
-                sub.setFieldSplitSchurPreType(PETSc.PC.SchurPreType.USER, self._shells[name])
+                sub.setFieldSplitSchurPreType(PETSc.PC.SchurPreType.USER, self._complements[name])
 
-    def _schur_approximation(self, name, forms, compile_options):
+    def _rows(self, name):
+        """The global index set of the field `name`'s owned dofs."""
+        return split_index_sets(self.fields, [[name]], self._first, self.comm,
+                                self.components)[name]
+
+    def _inverses(self, name, compiled):
         """A shell matrix on the field `name`'s dofs carrying its Schur approximation's
         matrices (`SumOfInverses`), reassembled with every Jacobian."""
-        rows = split_index_sets(self.fields, [[name]], self._first, self.comm)[name]
+        rows = self._rows(name)
         n = len(self.fields[name])
         ones = self._x.duplicate()
         ones.set(1.0)
@@ -318,22 +358,44 @@ class NewtonSolver:
         shell = PETSc.Mat().createPython(((n, PETSc.DECIDE), (n, PETSc.DECIDE)), context,
                                          comm=self.comm)
         shell.setUp()
-        compiled = [dolfinx.fem.form(a, **compile_options) for a in forms]
         self._approximations.append((rows, compiled, [dolfinx.fem.petsc.create_matrix(a)
                                                       for a in compiled], shell))
         return shell
 
+    def _added_to(self, name, compiled):
+        """The field `name`'s block of the Jacobian plus the one form's (`compiled`),
+        refilled with every Jacobian (its sparsity within the Jacobian's)."""
+        rows = self._rows(name)
+        (a,) = compiled
+        if not self._A.assembled:   # a first Jacobian: its sparsity, for the field's block
+            self.problem.J(self._x, self._A)
+        matrix = self._A.createSubMatrix(rows, rows)
+        matrix.setBlockSize(rows.getBlockSize())
+        self._added.append([rows, a, dolfinx.fem.petsc.create_matrix(a), None, matrix])
+        return matrix
+
+    def _block(self, a, A, rows, block=None, diagonal=1.0):
+        """The form `a` assembled into A (the conditions' rows and columns zeroed, `diagonal`
+        on theirs) and A's block of `rows`, refilled in `block` if given."""
+        A.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(A, a, bcs=self._bcs, diagonal=diagonal)
+        A.assemble()
+        return A.createSubMatrix(rows, rows, submat=block)
+
     def _assemble_approximations(self):
+        for entry in self._added:
+            rows, a, A, block, matrix = entry
+            # the Jacobian's unit diagonal on the conditions' rows is kept
+            entry[3] = block = self._block(a, A, rows, block, diagonal=0.0)
+            self._A.createSubMatrix(rows, rows, submat=matrix)
+            matrix.axpy(1.0, block, PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
         for rows, compiled, whole, shell in self._approximations:
-            context = shell.getPythonContext()
+            matrices = shell.getPythonContext().matrices
             for i, (a, A) in enumerate(zip(compiled, whole)):
-                A.zeroEntries()
-                dolfinx.fem.petsc.assemble_matrix(A, a, bcs=self._bcs)
-                A.assemble()
-                if len(context.matrices) == i:
-                    context.matrices.append(A.createSubMatrix(rows, rows))
+                if len(matrices) == i:
+                    matrices.append(self._block(a, A, rows))
                 else:
-                    A.createSubMatrix(rows, rows, submat=context.matrices[i])
+                    self._block(a, A, rows, matrices[i])
             shell.assemble()    # a new state: the complement's preconditioner is set up again
 
     @contextmanager

@@ -31,8 +31,8 @@ import ufl
 
 from .kinematics import deformation_gradient, right_cauchy_green
 
-__all__ = ["NeoHookean", "SaintVenantKirchhoff", "FiberFamily", "FiberReinforced", "first_piola", "solid_momentum",
-           "EXP_MAX", "bulk_shear_from_E_nu"]
+__all__ = ["NeoHookean", "SaintVenantKirchhoff", "FiberFamily", "FiberReinforced", "first_piola",
+           "stress_tangent", "solid_momentum", "EXP_MAX", "bulk_shear_from_E_nu"]
 
 #: exponents k₂⟨H−1⟩² beyond this are continued by a quadratic Taylor expansion of exp, so the
 #: residual stays finite (e^200 ≈ 7e86: any such state is far outside the model's validity and
@@ -126,6 +126,15 @@ def first_piola(material, F):
     """P = ∂W/∂F."""
     F = ufl.variable(F)
     return ufl.diff(material.strain_energy(F), F)
+
+
+def stress_tangent(material, F, dF):
+    """dP = (∂P/∂F) : dF, the first Piola stress linearised at F in the direction dF (the
+    solid's stiffness, for preconditioners)."""
+    F = ufl.variable(F)
+    A = ufl.diff(ufl.diff(material.strain_energy(F), F), F)      # ∂²W/∂F∂F
+    i, j, k, l = ufl.indices(4)
+    return ufl.as_tensor(A[i, j, k, l] * dF[k, l], (i, j))
 
 
 def solid_momentum(u, v, u_dot, v_dot, w, psi, material, rho_s, dx, traction=None, ds=None,

@@ -48,6 +48,24 @@ def test_index_sets_partition_the_owned_dofs(fig3):
     assert sizes["c"] == sizes["mu"] == sizes["p"] and sizes["v"] == sizes["u"]   # P1, P2 pairs
 
 
+def test_a_vector_fields_components_are_consecutive_dofs(fig3):
+    """The solver gives a vector field's blocks its components as block size (nodal AMG):
+    in the mixed space the d components of each node are consecutive dofs, component 0
+    first; a field whose are not is refused."""
+    assert fig3.fields.components() == {"v": 2, "p": 1, "c": 1, "mu": 1, "u": 2}
+    for i, name in enumerate(fig3.fields.names):
+        V, dofs = fig3.fields.W.sub(i).collapse()
+        bs = V.dofmap.index_map_bs
+        nodes = np.asarray(dofs).reshape(-1, bs)
+        assert bs == fig3.fields.components()[name]
+        assert (nodes == nodes[:, :1] + np.arange(bs)).all()
+    owned = fig3.fields.owned_dofs()
+    sets = split_index_sets(owned, [["v"], ["u", "p"]], 0, MPI.COMM_SELF, fig3.fields.components())
+    assert sets["v"].getBlockSize() == 2 and sets["u_p"].getBlockSize() == 1
+    with pytest.raises(ValueError, match="components of field 'v' are not consecutive"):
+        split_index_sets({"v": owned["v"][1:-1]}, [["v"]], 0, MPI.COMM_SELF, {"v": 2})
+
+
 def _start_up(overrides=None):
     """The coarse Fig. 3 (eps = 40 um) after its first 4 fixed-step start-up steps (0.2 ms):
     the end state and the solver."""
@@ -125,26 +143,64 @@ def test_the_pressure_by_its_schur_complement_gives_the_lu_solution(lu_start_up)
     assert _same_end(end, lu_start_up)
 
 
+def test_the_velocity_by_its_schur_complement_gives_the_lu_solution(lu_start_up):
+    """[[["v", "u"], ["p"]], [["u"], ["v"]]]: no LU in the fluid-solid block. The pressure's
+    complement as above; [v, u] as the velocity's complement, u eliminated first, preconditioned
+    by the Jacobian's velocity block plus the solid's stiffness (alpha_f/kappa) K (the solid
+    block's approximation) by one nodal BoomerAMG cycle, u by another. The same start-up end as
+    LU to the Newton tolerance. Measured over these 4 steps at GMRES rtol 1e-6: 18 GMRES
+    iterations per Newton iteration (36 with the components coarsened apart, 125 with PETSc's
+    selfp in place of the stiffness)."""
+    end, solver = _start_up({"numerics.linear_solver": "fieldsplit",
+                             "numerics.fieldsplit_schur": [[["v", "u"], ["p"]], [["u"], ["v"]]]})
+    a00 = solver.snes.getKSP().getPC().getFieldSplitSubKSP()[0].getPC().getFieldSplitSubKSP()[0]
+    u_solve, complement = a00.getPC().getFieldSplitSubKSP()
+    assert u_solve.getPC().getType() == complement.getPC().getType() == "hypre"
+    ours = solver._complements["v_u"]
+    assert complement.getOperators()[1].handle == ours.handle and ours.getBlockSize() == 2
+    assert _gmres_per_newton(solver) < 60
+    assert _same_end(end, lu_start_up)
+
+
 def test_a_group_of_a_schur_split_may_be_split_again():
     """[[["v", "u"], ["p"]], [["u"], ["v"]]]: the group [v, u] of the pressure's split is split
-    again (named as that group), each field by BoomerAMG, the pressure's complement by ours;
-    the order of an entry's fields does not matter for finding its block."""
+    again (named as that group), each field by BoomerAMG, the pressure's complement by the
+    sum of inverses, the velocity's by its added stiffness; the order of an entry's fields
+    does not matter for finding its block."""
+    from fibrotaxis.blocks import Complement
     from fibrotaxis.problem import newton_options
+    complements = {"p": Complement((), after=("v",)),
+                   "v": Complement((None,), after=("u",), kind="added")}
     s = scene.load("fig3", {"numerics.linear_solver": "fieldsplit",
                             "numerics.fieldsplit_schur": [[["v", "u"], ["p"]], [["u"], ["v"]],
                                                           ["mu", "c"]]})
-    options = newton_options(s, {"p"})
+    options = newton_options(s, complements)
     assert options.fieldsplit_schur == {"v_p_u": (["v", "u"], ["p"]),
                                         "v_u": (["u"], ["v"]), "c_mu": (["mu"], ["c"])}
-    assert options.fieldsplit_user == ["v_p_u"]
+    assert options.fieldsplit_user == {"v_p_u": "inverses", "v_u": "added"}
     petsc = options.petsc
     outer, inner = "fieldsplit_v_p_u_", "fieldsplit_v_p_u_fieldsplit_v_u_"
     assert petsc[outer + "fieldsplit_p_pc_type"] == "python"
-    assert outer + "pc_fieldsplit_schur_precondition" not in petsc     # ours, not PETSc's
+    for prefix in (outer, inner):                   # ours, not PETSc's A11 - A10 diag(A00)^-1 A01
+        assert prefix + "pc_fieldsplit_schur_precondition" not in petsc
     assert petsc[inner + "pc_fieldsplit_type"] == "schur"
-    assert petsc[inner + "pc_fieldsplit_schur_precondition"] == "selfp"
     assert petsc[inner + "fieldsplit_u_pc_type"] == petsc[inner + "fieldsplit_v_pc_type"] == "hypre"
+    assert petsc[inner + "fieldsplit_v_pc_hypre_boomeramg_nodal_coarsen"] == 6   # a vector
     assert petsc["fieldsplit_c_mu_fieldsplit_mu_pc_type"] == "hypre"
+    assert "fieldsplit_c_mu_fieldsplit_mu_pc_hypre_boomeramg_nodal_coarsen" not in petsc
+    assert petsc["fieldsplit_c_mu_pc_fieldsplit_schur_precondition"] == "selfp"
+
+
+def test_an_approximation_serves_only_the_split_it_assumes():
+    """The velocity's complement is approximated with u eliminated first: where p is
+    eliminated instead ([v, p] split as p then v) PETSc's selfp is used."""
+    from fibrotaxis.blocks import Complement
+    from fibrotaxis.problem import newton_options
+    s = scene.load("fig3", {"numerics.linear_solver": "fieldsplit",
+                            "numerics.fieldsplit_schur": [[["v", "p"], ["u"]], [["p"], ["v"]]]})
+    options = newton_options(s, {"v": Complement((None,), after=("u",), kind="added")})
+    assert options.fieldsplit_schur["v_p"] == (["p"], ["v"]) and options.fieldsplit_user == {}
+    assert options.petsc["fieldsplit_v_p_u_fieldsplit_v_p_pc_fieldsplit_schur_precondition"] == "selfp"
 
 
 def test_the_sum_of_inverses_is_exact_on_the_constant_mode():

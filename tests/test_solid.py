@@ -40,6 +40,22 @@ def test_ufl_stress_equals_closed_form(d):
     assert seen == {True, False}  # both branches of the tension switch were exercised
 
 
+@pytest.mark.parametrize("d", [2, 3])
+def test_stress_tangent_is_the_derivative_of_the_stress(d):
+    """(∂P/∂F) : dF (forms.solid.stress_tangent, the velocity complement's stiffness) equals
+    the central difference of P along dF, fibers in tension and compression. The difference's
+    error is O(h²): 1e-8 relative at h = 1e-5 measured (the fibers' exponential has large third
+    derivatives); a tangent off by one term (the fibers', the volumetric part's) is off by
+    O(1)."""
+    material = lambda m: V._material(5 / 3, 1.0, [fiber(d, 0.4), fiber(d, 2.0, k1=1.0, k2=0.5)])
+    h = 1e-5
+    for _ in range(4):
+        F, dF = random_F(d), RNG.standard_normal((d, d))
+        difference = (V.ufl_P_at(F + h * dF, material) - V.ufl_P_at(F - h * dF, material)) / (2 * h)
+        tangent = V.ufl_P_at(F, material, dF)
+        assert np.abs(tangent - difference).max() < 1e-6 * np.abs(tangent).max()
+
+
 def test_paper_dimensionless_stress_and_its_two_typos():
     """With the Fig. 3 numbers: our scaled moduli give the paper's P* once its two typos are
     corrected — (1 − 2ν), not (1 + ν), in the volumetric term, and 4Υ, not 4Υ/k₂."""

@@ -12,9 +12,9 @@ Pure Python and UFL: importable without dolfinx (the scene validation reads the 
 from __future__ import annotations
 
 from . import cahn_hilliard, fibers, mesh_motion, navier_stokes, solid, surface_stress, wetting
-from .block import Block, Field
+from .block import Block, Complement, Field
 
-__all__ = ["Block", "Field", "BLOCKS", "register"]
+__all__ = ["Block", "Complement", "Field", "BLOCKS", "register"]
 
 _REGISTERED = [
     navier_stokes.BLOCK,

@@ -19,6 +19,8 @@ position::
     ctx.rate_of(q)     the integrator's stage rate of a quantity q of ctx.end (None if steady)
     ctx.rate_factor    ∂(stage rate)/∂(stage value) of a differential field, α_m/(α_f γ Δt)
                        (None if steady)
+    ctx.value_factor   ∂(stage value)/∂(end value) of a differential field, α_f (None if
+                       steady)
     ctx.mesh, ctx.h_interface   the mesh and its size at the interfaces (lengths in R)
     ctx.dimless        the scene's numbers and scales (fibrotaxis.parameters)
     ctx.constant(v)    a Constant of v on the mesh (a number or a vector)
@@ -32,7 +34,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-__all__ = ["Block", "Field"]
+__all__ = ["Block", "Complement", "Field"]
 
 
 @dataclass(frozen=True)
@@ -43,6 +45,23 @@ class Field:
     degree: int
     vector: bool        # one component per space dimension, else scalar
     algebraic: bool     # taken at t_{n+1} by the integrator (no rate of its own)
+
+
+@dataclass(frozen=True)
+class Complement:
+    """An approximation of a field's Schur complement S = A₁₁ − A₁₀ A₀₀⁻¹ A₀₁, the field's
+    block once the fields of a first group (among them all of `after`) are eliminated, by
+    bilinear forms of the mixed space (the preconditioner of `numerics.fieldsplit_schur`):
+
+    - kind "inverses": S⁻¹ ≈ Σᵢ Aᵢ⁻¹, the sum of the forms' inverses;
+    - kind "added": S ≈ A₁₁ + A, the Jacobian's own block of the field plus the one form."""
+    forms: tuple
+    after: tuple[str, ...]
+    kind: str = "inverses"
+
+    def __post_init__(self):
+        if self.kind not in ("inverses", "added") or (self.kind == "added" and len(self.forms) != 1):
+            raise ValueError(f"a Complement of kind {self.kind!r} with {len(self.forms)} forms")
 
 
 @dataclass(frozen=True)
@@ -59,7 +78,6 @@ class Block:
     #: its term of the residual, term(ctx) -> ufl.Form; None for a block that only modifies
     #: another one (the fibers enter the solid's strain energy)
     term: Callable | None = None
-    #: approximations of the Schur complements of its algebraic fields, schur(ctx, trial) ->
-    #: {field: [bilinear forms]}: the sum of the forms' inverses approximates the inverse of
-    #: the field's complement (the preconditioner of `numerics.fieldsplit_schur`)
+    #: approximations of the Schur complements of its fields, schur(ctx, trial) ->
+    #: {field: Complement} (the preconditioner of `numerics.fieldsplit_schur`)
     schur: Callable | None = None

@@ -13,10 +13,11 @@ from __future__ import annotations
 
 import ufl
 
-from fibrotaxis.forms.solid import solid_momentum
+from fibrotaxis.forms.kinematics import deformation_gradient
+from fibrotaxis.forms.solid import solid_momentum, stress_tangent
 from fibrotaxis.scene.keys import FLOAT, REQUIRED, Key, choice, each, finite, open_interval, positive
 
-from .block import Block, Field
+from .block import Block, Complement, Field
 
 #: matrix strain energies of the solid (fibrotaxis.forms.solid)
 MATERIALS = ("neo_hookean", "saint_venant_kirchhoff")
@@ -32,6 +33,23 @@ def term(ctx):
         # their rows in the matrix's sparsity, where the conditions set the unit diagonal
         F += ctx.constant(0.0) * ufl.inner(Y.v, ctx.test.v) * ctx.dx_fluid
     return F
+
+
+def velocity_schur(ctx, trial):
+    """The velocity's Schur complement, the displacement eliminated: the kinematic equation
+    ∂t u = v ties u to v/κ within a step in the solid (A_uu = α_f κ M, A_uv = −α_f M there),
+    so S = A_vv − A_vu A_uu⁻¹ A_uv = A_vv + (α_f/κ) K, K the stiffness ∂P/∂F at the state:
+
+        ∫ (α_f/κ) (∂P/∂F : ∇_X δv) : ∇_X φ dX   (solid cells)
+
+    (the ALE terms of the fluid, which depend on the mesh's motion, left out; measured: a
+    relative error of 3e-4 in S x against 0.4 for PETSc's diagonal approximation, 'selfp';
+    docs/results.md). None when steady (no rate ties u to v)."""
+    if ctx.rate_factor is None:
+        return {}
+    dP = stress_tangent(ctx.material, deformation_gradient(ctx.Y.u), ufl.grad(trial.v))
+    stiffness = ctx.value_factor / ctx.rate_factor * ufl.inner(dP, ufl.grad(ctx.test.v)) * ctx.dx_solid
+    return {"v": Complement((stiffness,), after=("u",), kind="added")}
 
 
 BLOCK = Block(
@@ -53,4 +71,5 @@ BLOCK = Block(
     fields=(Field("u", "Lagrange", 2, vector=True, algebraic=False),
             Field("v", "Lagrange", 2, vector=True, algebraic=False)),
     term=term,
+    schur=velocity_schur,
 )

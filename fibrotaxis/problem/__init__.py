@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 from mpi4py import MPI
 
+from fibrotaxis.blocks import BLOCKS
 from fibrotaxis.meshing import build_mesh
 from fibrotaxis.parameters import dimensionless
 from fibrotaxis.scene.rules import field_groups, schur_container, schur_groups
@@ -36,12 +37,13 @@ def build(scene, comm=MPI.COMM_WORLD, dimless=None) -> Problem:
     return Problem(scene, build_mesh(scene, dimless.length, comm), dimless)
 
 
-def newton_options(scene, schur_fields=()) -> NewtonOptions:
+def newton_options(scene, complements=None) -> NewtonOptions:
     """The scene's numerics.newton_* keys (the paper's tolerances by default) and its linear
     solver: LU, or GMRES over numerics.fieldsplit's blocks of fields (default: each physics
     block's fields together), blocks split as Schur complements by numerics.fieldsplit_schur,
-    that of a field of `schur_fields` (one the blocks approximate) preconditioned by the
-    approximation."""
+    the complement of a field the blocks approximate (`complements`: field → its
+    `fibrotaxis.blocks.Complement`) preconditioned by the approximation, where the fields
+    eliminated first include those it assumes."""
     numerics = scene["numerics"]
     options = NewtonOptions(rtol=numerics["newton_rtol"], atol=numerics["newton_atol"],
                             stol=numerics["newton_stol"], max_it=numerics["newton_max_it"],
@@ -54,13 +56,19 @@ def newton_options(scene, schur_fields=()) -> NewtonOptions:
         # an entry is named as the fieldsplit block, or the group of another entry, it splits
         options.fieldsplit_schur = {split_name(schur_container(entry, groups, entries)): entry
                                     for entry in entries}
-        options.fieldsplit_user = [name for name, (_, second) in options.fieldsplit_schur.items()
-                                   if len(second) == 1 and second[0] in schur_fields]
+        complements = complements or {}
+        options.fieldsplit_user = {
+            name: complements[second[0]].kind
+            for name, (first, second) in options.fieldsplit_schur.items()
+            if len(second) == 1 and second[0] in complements
+            and set(complements[second[0]].after) <= set(first)}
         del options.petsc["pc_factor_mat_solver_type"]
+        vectors = [f.name for name, b in BLOCKS.items() if scene.uses(name) for f in b.fields
+                   if f.vector]
         options.petsc.update(fieldsplit_options([split_name(g) for g in groups],
                                                 numerics["fieldsplit_type"],
                                                 options.fieldsplit_schur,
-                                                options.fieldsplit_user))
+                                                options.fieldsplit_user, vectors))
     return options
 
 
@@ -71,9 +79,10 @@ def newton_solver(problem: Problem, options: NewtonOptions | None = None) -> New
     approximations = problem.schur_approximations()
     return NewtonSolver(problem.residual, problem.y, problem.bcs,
                         fields=problem.fields.owned_dofs(),
-                        options=options or newton_options(problem.scene, set(approximations)),
+                        options=options or newton_options(problem.scene, approximations),
                         form_compiler=problem.form_options, jit={"timeout": JIT_TIMEOUT_S},
-                        schur_forms=approximations)
+                        schur_forms={name: (c.kind, c.forms) for name, c in approximations.items()},
+                        components=problem.fields.components())
 
 
 def error_scales(problem: Problem) -> tuple:

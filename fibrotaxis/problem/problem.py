@@ -91,12 +91,15 @@ class Problem:
             normal=ufl.FacetNormal(self.mesh), indicator=self.fluid_indicator,
             material=self.material, h_interface=self.dimless.geometry.h_interface,
             rate_of=None if self.steady else self._track,
-            rate_factor=None if self.steady else self.ga.rate_factor)
+            rate_factor=None if self.steady else self.ga.rate_factor,
+            value_factor=None if self.steady else self.ga.alpha_f)
 
     def schur_approximations(self) -> dict:
-        """field → bilinear forms whose inverses, summed, approximate the inverse of the
-        field's Schur complement (the blocks' `schur`), at the end values y_{n+1}."""
-        ctx = self.context(self.fields.split(self.y), self.fields.split(self.ga.ydot_n))
+        """field → the approximation of its Schur complement the blocks declare (`schur`:
+        a `fibrotaxis.blocks.Complement`), at the stage values the residual is linearised at
+        (a stiffness at the end values is another where a Newton iterate overshoots)."""
+        ctx = self.context(self.fields.split(self.y), self.fields.split(self.ga.ydot_n)) \
+            if self.steady else self.context(*self.ga.stage())
         out = {}
         for name, block in BLOCKS.items():
             if self.scene.uses(name) and block.schur is not None:

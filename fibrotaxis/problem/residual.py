@@ -37,6 +37,7 @@ class Context:
     h_interface: float
     rate_of: Callable | None  # tracked quantity → its stage rate (None when steady)
     rate_factor: Any          # the integrator's ∂(rate)/∂(value), α_m/(α_f γ Δt) (None when steady)
+    value_factor: Any         # ∂(stage value)/∂(end value), α_f (None when steady)
 
     def constant(self, value):
         """A dolfinx Constant of `value` (a number or a vector) on the mesh: changing its

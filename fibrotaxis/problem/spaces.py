@@ -88,6 +88,12 @@ class Fields:
     def trials(self) -> Named:
         return Named(self.names, ufl.TrialFunctions(self.W))
 
+    def components(self) -> dict[str, int]:
+        """The number of components of each field (d for a vector field, else 1): in the
+        mixed space a node's components are consecutive dofs."""
+        d = self.mesh.geometry.dim
+        return {f.name: d if f.vector else 1 for f in self.fields}
+
     def owned_dofs(self) -> dict[str, np.ndarray]:
         """Owned local dof indices of each field (the Newton solver's per-field norms)."""
         return dict(zip(self.names, field_dofs(self.W).values(), strict=True))

@@ -17,7 +17,7 @@ from fibrotaxis import compat
 from fibrotaxis.diagnostics import SolidBreakdown, solid_health
 from fibrotaxis.forms.kinematics import deformation_gradient
 from fibrotaxis.forms.solid import (FiberFamily, FiberReinforced, NeoHookean, first_piola,
-                                    solid_momentum)
+                                    solid_momentum, stress_tangent)
 from fibrotaxis.genalpha import GeneralizedAlpha
 from fibrotaxis.solver import NewtonOptions, NewtonResult, NewtonSolver
 from fibrotaxis.stepping import step
@@ -62,14 +62,16 @@ def paper_P_star(F, Oh, zeta, nu, rho_ratio, Upsilon, k2, a, printed=False):
     return iso + vol + fib
 
 
-def ufl_P_at(F, material) -> np.ndarray:
-    """P = ∂W/∂F from UFL at one constant deformation gradient (assembled on a unit cell)."""
+def ufl_P_at(F, material, dF=None) -> np.ndarray:
+    """P = ∂W/∂F from UFL at one constant deformation gradient (assembled on a unit cell), or
+    with `dF` its linearisation (∂P/∂F) : dF (`stress_tangent`)."""
     F = np.asarray(F, dtype=float)
     d = F.shape[0]
     m = dmesh.create_unit_square(MPI.COMM_SELF, 1, 1) if d == 2 else \
         dmesh.create_unit_cube(MPI.COMM_SELF, 1, 1, 1)
     Fc = fem.Constant(m, PETSc.ScalarType(F))
-    P = first_piola(material(m), Fc)
+    P = first_piola(material(m), Fc) if dF is None else \
+        stress_tangent(material(m), Fc, fem.Constant(m, PETSc.ScalarType(np.asarray(dF, dtype=float))))
     return np.array([[fem.assemble_scalar(fem.form(P[i, j] * ufl.dx)) for j in range(d)]
                      for i in range(d)])
 

@@ -33,15 +33,14 @@ def _last_row(comm, add=(), name="fig3", t_end=7.5e-4, **overrides):
 @pytest.mark.parametrize("add, overrides", [
     ((), {}), (("surface_stress",), {"surface_stress.gamma_sv": 0.023}),
     ((), {"numerics.linear_solver": "fieldsplit"}),
-    ((), {"numerics.linear_solver": "fieldsplit", "numerics.fieldsplit_schur": [["c", "mu"]]}),
-    ((), {"numerics.linear_solver": "fieldsplit",
-          "numerics.fieldsplit_schur": [[["v", "u"], ["p"]]]})])
+    ((), {"numerics.linear_solver": "fieldsplit", "numerics.fieldsplit_schur": [
+        [["v", "u"], ["p"]], [["u"], ["v"]], ["c", "mu"]]})])
 def test_coupled_run_same_on_two_ranks_as_in_serial(add, overrides):
     """The paper's model; with the solid's surface stress (an interface-facet term); with the
-    block preconditioner (its blocks' index sets are per rank), also with the phase field's
-    block split again (index sets in the block's own numbering) and solved by AMG, and with
-    the pressure's Schur complement (its approximation's matrices and constant mode per
-    rank)."""
+    block preconditioner (its blocks' index sets are per rank), and with no LU at all: every
+    block split again (index sets in the block's own numbering, a vector field's with its
+    components as block size) down to single fields solved by AMG, the pressure's and the
+    velocity's complements by their approximations (matrices and constant mode per rank)."""
     par_summary, par = _last_row(MPI.COMM_WORLD, add, **overrides)
     ser_summary, ser = _last_row(MPI.COMM_SELF, add, **overrides)
     for key in ("x_c_um", "uy_L_um", "uy_R_um", "alpha_L_deg", "alpha_R_deg", "energy"):
