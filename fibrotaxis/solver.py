@@ -312,6 +312,8 @@ class NewtonSolver:
         self._factorised = False
         #: LU factorisations so far (one per Newton iteration unless `reuse_lu`)
         self.factorisations = 0
+        #: Krylov iterations so far, over every solve (1 per Newton iteration with LU)
+        self.linear_iterations = 0
         self._r0: dict[str, float] = {}
         self._r: dict[str, float] = {}
 
@@ -487,6 +489,7 @@ class NewtonSolver:
             except PETSc.Error as err:    # e.g. the LU of a singular Jacobian: a failed solve
                 error = f"PETSc error {err.ierr} in the linear solve"
         self._sync(self._solution)
+        self.linear_iterations += self.snes.getLinearSolveIterations()
         reason = self.snes.getConvergedReason()
         converged = error is None and reason > 0 and all(np.isfinite(list(self._r.values())))
         if not converged:   # a failed factorisation must not be the next solve's

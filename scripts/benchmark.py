@@ -5,10 +5,13 @@
 
 Prints the BLAS the process loaded, the MUMPS ordering asked for (ICNTL(7)) and the MPI ranks,
 then per resolution: dofs, steps, Newton iterations and LU factorisations per step, the
-ordering MUMPS used (INFOG(7): it falls back when a library is missing), seconds per step
-split into residual + Jacobian assembly, LU factorisation (MUMPS numeric + symbolic) and the
-rest (triangular solves, line search, diagnostics, Python), the peak resident memory of the
-process and the droplet velocity over the last half of the run. Another BLAS for one run:
+ordering MUMPS used (INFOG(7): it falls back when a library is missing; "-" for an iterative
+solver without one), Krylov iterations per Newton iteration (1 with LU), seconds per step
+split into residual + Jacobian assembly, the linear solves (of which LU factorisation, MUMPS
+numeric + symbolic) and the rest (line search, diagnostics, Python), the peak resident memory
+of the process and the droplet velocity over the last half of the run. With
+`--set numerics.linear_solver=fieldsplit` the blocks' approximations of their Schur
+complements are used as in a run. Another BLAS for one run:
 LD_PRELOAD=/usr/lib/x86_64-linux-gnu/blas/libblas.so.3 (Debian's reference BLAS) or
 .../openblas-serial/libblas.so.3. Defaults: fig3 with eps = 40 um and a fixed 5 ms step
 (the CI runs' settings), the rigid droplet with a fast mobility (Pe ~ 9) started 15 deg off
@@ -28,7 +31,7 @@ from fibrotaxis import observables as O, problem as P, scene as sc
 from fibrotaxis.output import blas_library, say
 from fibrotaxis.stepping import march
 
-EVENTS = {"assembly": ("SNESFunctionEval", "SNESJacobianEval"),
+EVENTS = {"assembly": ("SNESFunctionEval", "SNESJacobianEval"), "linear": ("KSPSolve",),
           "factorisation": ("MatLUFactorNum", "MatLUFactorSym")}
 DEFAULTS = {"rigid_droplet": ["numerics.M=2e-9", "numerics.dt=5e-3", "droplet.theta0_deg=90",
                               "numerics.time_stepping=fixed"],
@@ -47,9 +50,11 @@ def factorisations() -> int:
 ORDERINGS = {0: "AMD", 2: "AMF", 3: "SCOTCH", 4: "PORD", 5: "METIS", 6: "QAMD", 7: "auto"}
 
 
-def used_ordering(solver) -> int:
-    """The ordering MUMPS' analysis used (INFOG(7)) in the solver's last factorisation."""
-    return solver.snes.getKSP().getPC().getFactorMatrix().getMumpsInfog(7)
+def used_ordering(solver) -> int | None:
+    """The ordering MUMPS' analysis used (INFOG(7)) in the solver's last factorisation (None
+    when the solver is not one LU)."""
+    pc = solver.snes.getKSP().getPC()
+    return pc.getFactorMatrix().getMumpsInfog(7) if pc.getType() == "lu" else None
 
 
 def main():
@@ -67,15 +72,15 @@ def main():
     say(f"BLAS {blas_library()}; MUMPS ordering asked ICNTL(7) = {args.ordering} "
         f"({ORDERINGS[args.ordering]}); {MPI.COMM_WORLD.size} MPI rank(s)")
     say(f"{'resolution':<10} {'dofs':>8} {'steps':>5} {'Newton/step':>11} {'LU/step':>7} "
-        f"{'ordering':>8} "
-        f"{'s/step':>7} {'assembly':>9} {'LU':>7} {'other':>7} {'peak RSS/GiB':>12} "
-        f"{'v/(um/s)':>9}")
+        f"{'ordering':>8} {'KSP/Newton':>10} "
+        f"{'s/step':>7} {'assembly':>9} {'linear':>7} {'of it LU':>8} {'other':>7} "
+        f"{'peak RSS/GiB':>12} {'v/(um/s)':>9}")
     for res in args.resolutions:
         s = sc.load(args.scene, DEFAULTS[args.scene] + args.overrides + [f"numerics.resolution={res}"])
         problem = P.build(s)
         d = problem.dimless
         P.set_initial_state(problem)
-        options = P.newton_options(s)
+        options = P.newton_options(s, problem.schur_approximations())
         options.petsc["mat_mumps_icntl_7"] = args.ordering
         solver = P.newton_solver(problem, options)
         track = []
@@ -93,9 +98,11 @@ def main():
         velocity = np.polyfit(t[late], x[late], 1)[0] * d.velocity * 1e6
         say(f"{res:<10} {problem.dofs:8d} {n:5d} "
             f"{report.newton_iterations / n:11.2f} {(factorisations() - lu_before) / n:7.2f} "
-            f"{ORDERINGS.get(used_ordering(solver), '?'):>8} "
-            f"{wall:7.3f} {parts['assembly']:9.3f} "
-            f"{parts['factorisation']:7.3f} {wall - sum(parts.values()):7.3f} {rss:12.2f} "
+            f"{ORDERINGS.get(used_ordering(solver), '-'):>8} "
+            f"{solver.linear_iterations / report.newton_iterations:10.1f} "
+            f"{wall:7.3f} {parts['assembly']:9.3f} {parts['linear']:7.3f} "
+            f"{parts['factorisation']:8.3f} {wall - parts['assembly'] - parts['linear']:7.3f} "
+            f"{rss:12.2f} "
             f"{velocity:9.3g}   (rejected {report.rejected}; the first step includes the JIT)")
 
 
