@@ -32,10 +32,8 @@ class StateGuard:
     def __init__(self, problem):
         self.problem = problem
         self.last = {}
-        V = problem.fields.W
-        self.n_owned = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
         self.comm = problem.mesh.comm
-        self.c = self._owned_dofs("c") if "c" in problem.fields else None
+        self.c = problem.fields.owned_dofs()["c"] if "c" in problem.fields else None
         self.u = None
         if "u" in problem.fields:
             Vu, dofs = problem.fields.collapsed("u")
@@ -58,10 +56,6 @@ class StateGuard:
             # a solid alone (no fluid) has no mesh in the fluid cells: the solid's are checked
             alone = not problem.scene.uses("navier_stokes")
             self.checked = (self.tag[self.cell_of] != T.FLUID) | (not alone)
-
-    def _owned_dofs(self, name: str) -> np.ndarray:
-        dofs = np.asarray(self.problem.fields.collapsed(name)[1])
-        return dofs[dofs < self.n_owned]
 
     def __call__(self) -> str | None:
         y = self.problem.ga.y.x.array

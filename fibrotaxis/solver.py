@@ -48,18 +48,19 @@ NODAL_AMG = {"pc_hypre_boomeramg_nodal_coarsen": 6, "pc_hypre_boomeramg_vec_inte
 
 
 def fieldsplit_options(blocks: list[str], kind: str = "multiplicative", schur=None,
-                       user=None, vectors=()) -> dict:
-    """GMRES preconditioned by PCFIELDSPLIT over `blocks` (their names), combined as `kind`,
-    each block solved by MUMPS' LU: exact block solves, so that the GMRES iterations measure
-    the coupling between the blocks alone; or, for the blocks in `schur` (block or group name
-    → its fields in two groups), as the Schur complement of the second group in the first
-    (full factorisation), each group split again if it is in `schur`, else solved by one
+                       user=None, vectors=(), rtol: float = T.LINEAR_RTOL) -> dict:
+    """GMRES to `rtol` preconditioned by PCFIELDSPLIT over `blocks` (their names), combined
+    as `kind`, each block solved by MUMPS' LU: exact block solves, so that the GMRES
+    iterations measure the coupling between the blocks alone; or, for the blocks in `schur`
+    (block or group name → its fields in two groups), as the Schur complement of the second
+    group in the first (lower factorisation: the first group solved once per application,
+    not twice as in the full one; measured, 1.5× fewer seconds for 1.5× more iterations),
+    each group split again if it is in `schur`, else solved by one
     BoomerAMG V-cycle (one field) or LU (several). The complement is preconditioned by
     A₁₁ − A₁₀ diag(A₀₀)⁻¹ A₀₁, or, for the blocks in `user` (name → "inverses" or "added"),
     by the caller's approximation: `SumOfInverses`, or its matrix in place of PETSc's. The
-    BoomerAMG of a field in `vectors` (several components) is nodal (`NODAL_AMG`). The
-    linear solves are tight (rtol 1e-10), so that Newton converges as with LU."""
-    options = {"ksp_type": "gmres", "ksp_gmres_restart": 200, "ksp_rtol": 1e-10,
+    BoomerAMG of a field in `vectors` (several components) is nodal (`NODAL_AMG`)."""
+    options = {"ksp_type": "gmres", "ksp_gmres_restart": 200, "ksp_rtol": rtol,
                "ksp_max_it": 400, "pc_type": "fieldsplit", "pc_fieldsplit_type": kind}
     schur, user = schur or {}, user or {}
 
@@ -72,7 +73,7 @@ def fieldsplit_options(blocks: list[str], kind: str = "multiplicative", schur=No
             return {prefix + k: v for k, v in LU_OPTIONS.items()}
         out = {prefix + "ksp_type": "preonly", prefix + "pc_type": "fieldsplit",
                prefix + "pc_fieldsplit_type": "schur",
-               prefix + "pc_fieldsplit_schur_fact_type": "full"}
+               prefix + "pc_fieldsplit_schur_fact_type": "lower"}
         if name not in user:
             out[prefix + "pc_fieldsplit_schur_precondition"] = "selfp"
         for i, group in enumerate(schur[name]):
@@ -133,6 +134,41 @@ class _Matrices:
 
     def __init__(self, mode):
         self.matrices, self.mode = [], mode
+
+
+class FieldForm:
+    """A bilinear form `a` on one field's own (collapsed) space, assembled there and handed
+    over as the field's block of a matrix of the whole space: in the order of the field's
+    index set (its dofs sorted in the whole space's numbering), the rows and columns where
+    conditions hold zeroed, `diagonal` on theirs. `dofs`: the whole space's owned local dofs
+    of the field in the order of its own space's; `held`: the mask of those held."""
+
+    def __init__(self, a, dofs: np.ndarray, held: np.ndarray, comm):
+        V = a.function_spaces[0]
+        bs = V.dofmap.index_map_bs
+        if V.dofmap.index_map.size_local * bs != len(dofs):
+            raise ValueError(f"a form on a space of {V.dofmap.index_map.size_local * bs} owned "
+                             f"dofs given for a field of {len(dofs)}")
+        first = V.dofmap.index_map.local_range[0] * bs
+        self._order = PETSc.IS().createGeneral((np.argsort(dofs) + first).astype(PETSc.IntType),
+                                               comm=comm)
+        self._held = (np.flatnonzero(held) + first).astype(PETSc.IntType)
+        self._a, self._A = a, dolfinx.fem.petsc.create_matrix(a)
+
+    def assemble(self, block=None, diagonal: float = 1.0):
+        """The field's block, copied into `block` if given."""
+        self._A.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(self._A, self._a)
+        self._A.assemble()
+        self._A.zeroRowsColumns(self._held, diag=diagonal)   # keeps the sparsity
+        # a new block each time: PETSc 3.18 refills a block of unsorted index sets (submat=)
+        # wrongly in parallel (a new nonzero in a copy of its sparsity)
+        new = self._A.createSubMatrix(self._order, self._order)
+        if block is None:
+            return new
+        new.copy(block, PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
+        new.destroy()
+        return block
 
 
 def split_name(group) -> str:
@@ -255,11 +291,12 @@ class NewtonSolver:
     form_compiler, jit
         FFCx and JIT options (e.g. {"quadrature_degree": 4})
     schur_forms
-        field name → (kind, bilinear forms on u's space) approximating the field's Schur
-        complement S, the preconditioner of a `NewtonOptions.fieldsplit_user` block whose
-        second group is that field alone: kind "inverses", S⁻¹ ≈ the sum of the forms'
-        inverses (`SumOfInverses`); "added", S ≈ the Jacobian's block of the field plus the
-        one form's, a matrix the complement's own solver (BoomerAMG) takes in place of PETSc's
+        field name → bilinear forms on the field's own (collapsed) space, its `fields` dofs
+        in that space's order, approximating the field's Schur complement S: the
+        preconditioner of a `NewtonOptions.fieldsplit_user` block whose second group is that
+        field alone, as its kind says: "inverses", S⁻¹ ≈ the sum of the forms' inverses
+        (`SumOfInverses`); "added", S ≈ the Jacobian's block of the field plus the one form's,
+        a matrix the complement's own solver (BoomerAMG) takes in place of PETSc's
         A₁₁ − A₁₀ diag(A₀₀)⁻¹ A₀₁
     components
         field name → its number of components, consecutive dofs of each node (a block of one
@@ -279,9 +316,11 @@ class NewtonSolver:
         self._solution = self._x.copy()  # SNES's iterate, distinct from u's own vector
         self._b = dolfinx.fem.petsc.create_vector(self.problem.L)
         self._A = dolfinx.fem.petsc.create_matrix(self.problem.a)
-        self._approximations = []   # (index set, forms, matrices, shell) per "inverses" field
-        self._added = []            # [index set, form, its matrix, its block, the field's matrix]
-        self._bcs = list(bcs)
+        self._approximations = []   # (forms, shell) per "inverses" field
+        self._added = []            # (index set, form, the field's matrix) per "added" field
+        self._free = self._x.duplicate()    # 0 where conditions hold, else 1
+        self._free.set(1.0)
+        dolfinx.fem.petsc.set_bc(self._free, list(bcs), None, 0.0)
 
         opts = PETSc.Options()
         self._ours = {self.options.prefix + key: value for key, value in self.options.petsc.items()
@@ -303,11 +342,12 @@ class NewtonSolver:
         self._complements = {}   # fieldsplit block → the matrix preconditioning its complement
         for name, kind in self.options.fieldsplit_user.items():
             (field_name,) = self.options.fieldsplit_schur[name][1]
-            given, forms = schur_forms[field_name]
-            assert given == kind, (name, given, kind)
-            compiled = [dolfinx.fem.form(a, **compat.jit_kwargs(form_compiler, jit)) for a in forms]
+            dofs = self.fields[field_name]
+            forms = [FieldForm(dolfinx.fem.form(a, **compat.jit_kwargs(form_compiler, jit)), dofs,
+                               self._free.array_r[dofs] == 0.0, self.comm)
+                     for a in schur_forms[field_name]]
             self._complements[name] = (self._inverses if kind == "inverses" else self._added_to)(
-                field_name, compiled)
+                field_name, forms)
         self._split()
         self._factorised = False
         #: LU factorisations so far (one per Newton iteration unless `reuse_lu`)
@@ -346,58 +386,45 @@ class NewtonSolver:
         return split_index_sets(self.fields, [[name]], self._first, self.comm,
                                 self.components)[name]
 
-    def _inverses(self, name, compiled):
+    def _inverses(self, name, forms):
         """A shell matrix on the field `name`'s dofs carrying its Schur approximation's
         matrices (`SumOfInverses`), reassembled with every Jacobian."""
         rows = self._rows(name)
         n = len(self.fields[name])
-        ones = self._x.duplicate()
-        ones.set(1.0)
-        dolfinx.fem.petsc.set_bc(ones, self._bcs, None, 0.0)  # scaled by 0: 0 where held
-        sub = ones.getSubVector(rows)
+        sub = self._free.getSubVector(rows)
         context = _Matrices(sub.copy())
-        ones.restoreSubVector(rows, sub)
+        self._free.restoreSubVector(rows, sub)
         shell = PETSc.Mat().createPython(((n, PETSc.DECIDE), (n, PETSc.DECIDE)), context,
                                          comm=self.comm)
         shell.setUp()
-        self._approximations.append((rows, compiled, [dolfinx.fem.petsc.create_matrix(a)
-                                                      for a in compiled], shell))
+        self._approximations.append((forms, shell))
         return shell
 
-    def _added_to(self, name, compiled):
-        """The field `name`'s block of the Jacobian plus the one form's (`compiled`),
-        refilled with every Jacobian (its sparsity within the Jacobian's)."""
+    def _added_to(self, name, forms):
+        """The field `name`'s block of the Jacobian plus the one form's, refilled with every
+        Jacobian (its sparsity within the Jacobian's)."""
         rows = self._rows(name)
-        (a,) = compiled
+        (a,) = forms
         if not self._A.assembled:   # a first Jacobian: its sparsity, for the field's block
             self.problem.J(self._x, self._A)
         matrix = self._A.createSubMatrix(rows, rows)
         matrix.setBlockSize(rows.getBlockSize())
-        self._added.append([rows, a, dolfinx.fem.petsc.create_matrix(a), None, matrix])
+        self._added.append((rows, a, matrix))
         return matrix
 
-    def _block(self, a, A, rows, block=None, diagonal=1.0):
-        """The form `a` assembled into A (the conditions' rows and columns zeroed, `diagonal`
-        on theirs) and A's block of `rows`, refilled in `block` if given."""
-        A.zeroEntries()
-        dolfinx.fem.petsc.assemble_matrix(A, a, bcs=self._bcs, diagonal=diagonal)
-        A.assemble()
-        return A.createSubMatrix(rows, rows, submat=block)
-
     def _assemble_approximations(self):
-        for entry in self._added:
-            rows, a, A, block, matrix = entry
-            # the Jacobian's unit diagonal on the conditions' rows is kept
-            entry[3] = block = self._block(a, A, rows, block, diagonal=0.0)
+        for rows, a, matrix in self._added:
             self._A.createSubMatrix(rows, rows, submat=matrix)
+            block = a.assemble(diagonal=0.0)    # the Jacobian's unit diagonal where held is kept
             matrix.axpy(1.0, block, PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
-        for rows, compiled, whole, shell in self._approximations:
+            block.destroy()
+        for forms, shell in self._approximations:
             matrices = shell.getPythonContext().matrices
-            for i, (a, A) in enumerate(zip(compiled, whole)):
-                if len(matrices) == i:
-                    matrices.append(self._block(a, A, rows))
-                else:
-                    self._block(a, A, rows, matrices[i])
+            if not matrices:
+                matrices.extend(a.assemble() for a in forms)
+            else:
+                for a, block in zip(forms, matrices):
+                    a.assemble(block)
             shell.assemble()    # a new state: the complement's preconditioner is set up again
 
     @contextmanager

@@ -7,6 +7,7 @@ from mpi4py import MPI
 
 from fibrotaxis import blocks, problem as P, scene
 from fibrotaxis.solver import split_index_sets
+from blocktools import assert_field_forms_are_their_blocks
 
 
 @pytest.fixture(scope="module")
@@ -66,6 +67,12 @@ def test_a_vector_fields_components_are_consecutive_dofs(fig3):
         split_index_sets({"v": owned["v"][1:-1]}, [["v"]], 0, MPI.COMM_SELF, {"v": 2})
 
 
+def test_a_fields_form_on_its_own_space_is_its_block_of_the_whole_space(fig3):
+    """The complements' forms on their field's own space, assembled there, are their blocks
+    of the mixed space (`blocktools`; on two ranks in tests/parallel)."""
+    assert_field_forms_are_their_blocks(fig3)
+
+
 def _start_up(overrides=None):
     """The coarse Fig. 3 (eps = 40 um) after its first 4 fixed-step start-up steps (0.2 ms):
     the end state and the solver."""
@@ -98,7 +105,8 @@ def test_the_fieldsplit_solver_gives_the_lu_solution(lu_start_up):
     """GMRES with the block preconditioner over the default blocks (fluid and solid [v, p, u],
     the phase field [c, mu]; each by LU) ends the coarse Fig. 3 start-up where LU does, to
     the Newton tolerance; each block is a named sub-solver, and GMRES iterates (the blocks'
-    coupling is not in the preconditioner), but few times (measured: 6-16 per Newton iteration)."""
+    coupling is not in the preconditioner), but few times (measured: 4 per Newton iteration
+    in the last step at the default GMRES rtol 1e-6, 6-16 at 1e-10)."""
     end, solver = _start_up({"numerics.linear_solver": "fieldsplit"})
     pc = solver.snes.getKSP().getPC()
     assert pc.getType() == "fieldsplit"
@@ -111,8 +119,9 @@ def test_the_fieldsplit_solver_gives_the_lu_solution(lu_start_up):
 def test_the_phase_field_by_algebraic_multigrid_gives_the_lu_solution(lu_start_up):
     """numerics.fieldsplit_schur = [["c", "mu"]]: the phase-field block as the Schur complement
     of mu in c, each by one BoomerAMG cycle, no LU; the same start-up end as LU to the Newton
-    tolerance, with more GMRES iterations than the exact block (measured on the first 8 steps:
-    14, 16, 20 per Newton iteration on the coarse, medium, fine mesh, against about 10)."""
+    tolerance, with more GMRES iterations than the exact block (measured: 9 per Newton
+    iteration in the last step, against 4; with the full factorisation at rtol 1e-10 on the
+    first 8 steps 14, 16, 20 on the coarse, medium, fine mesh, against about 10)."""
     end, solver = _start_up({"numerics.linear_solver": "fieldsplit",
                              "numerics.fieldsplit_schur": [["c", "mu"]]})
     block = solver.snes.getKSP().getPC().getFieldSplitSubKSP()[1].getPC()
@@ -126,8 +135,8 @@ def test_the_pressure_by_its_schur_complement_gives_the_lu_solution(lu_start_up)
     """numerics.fieldsplit_schur = [[["v", "u"], ["p"]]]: the fluid-solid block as the
     pressure's Schur complement, preconditioned by the pressure mass weighted by 1/eta and
     the pressure Laplacian (one BoomerAMG cycle each) and the exact constant mode; the same
-    start-up end as LU to the Newton tolerance. Measured over these 4 steps: 21 GMRES
-    iterations per Newton iteration (6 with the block by LU)."""
+    start-up end as LU to the Newton tolerance. Measured: 14.5 GMRES iterations per Newton
+    iteration in the last step (4 with the block by LU)."""
     end, solver = _start_up({"numerics.linear_solver": "fieldsplit",
                              "numerics.fieldsplit_schur": [[["v", "u"], ["p"]]]})
     block = solver.snes.getKSP().getPC().getFieldSplitSubKSP()[0].getPC()
@@ -137,7 +146,7 @@ def test_the_pressure_by_its_schur_complement_gives_the_lu_solution(lu_start_up)
     # still ours after several Jacobians (PETSc's options would make it BoomerAMG on A11)
     assert complement.getPC().getType() == "python"
     # no empty row where the solid pins p: an empty row corrupts BoomerAMG's set-up
-    for A in solver._approximations[0][3].getPythonContext().matrices:
+    for A in solver._approximations[0][1].getPythonContext().matrices:
         assert np.abs(A.getDiagonal().array).min() > 0
     assert 5 < _gmres_per_newton(solver) < 40
     assert _same_end(end, lu_start_up)
@@ -148,9 +157,9 @@ def test_the_velocity_by_its_schur_complement_gives_the_lu_solution(lu_start_up)
     complement as above; [v, u] as the velocity's complement, u eliminated first, preconditioned
     by the Jacobian's velocity block plus the solid's stiffness (alpha_f/kappa) K (the solid
     block's approximation) by one nodal BoomerAMG cycle, u by another. The same start-up end as
-    LU to the Newton tolerance. Measured over these 4 steps at GMRES rtol 1e-6: 18 GMRES
-    iterations per Newton iteration (36 with the components coarsened apart, 125 with PETSc's
-    selfp in place of the stiffness)."""
+    LU to the Newton tolerance. Measured: 26 GMRES iterations per Newton iteration in the
+    last step (lower factorisations; over the 4 steps with full ones 18, 36 with the
+    components coarsened apart, 125 with PETSc's selfp in place of the stiffness)."""
     end, solver = _start_up({"numerics.linear_solver": "fieldsplit",
                              "numerics.fieldsplit_schur": [[["v", "u"], ["p"]], [["u"], ["v"]]]})
     a00 = solver.snes.getKSP().getPC().getFieldSplitSubKSP()[0].getPC().getFieldSplitSubKSP()[0]

@@ -51,7 +51,7 @@ class Field:
 class Complement:
     """An approximation of a field's Schur complement S = A₁₁ − A₁₀ A₀₀⁻¹ A₀₁, the field's
     block once the fields of a first group (among them all of `after`) are eliminated, by
-    bilinear forms of the mixed space (the preconditioner of `numerics.fieldsplit_schur`):
+    bilinear forms on the field's own space (the preconditioner of `numerics.fieldsplit_schur`):
 
     - kind "inverses": S⁻¹ ≈ Σᵢ Aᵢ⁻¹, the sum of the forms' inverses;
     - kind "added": S ≈ A₁₁ + A, the Jacobian's own block of the field plus the one form."""
@@ -78,6 +78,6 @@ class Block:
     #: its term of the residual, term(ctx) -> ufl.Form; None for a block that only modifies
     #: another one (the fibers enter the solid's strain energy)
     term: Callable | None = None
-    #: approximations of the Schur complements of its fields, schur(ctx, trial) ->
-    #: {field: Complement} (the preconditioner of `numerics.fieldsplit_schur`)
+    #: approximations of the Schur complements of its fields, schur(ctx, test, trial) ->
+    #: {field: Complement}, test and trial by field on the field's own space (the preconditioner of `numerics.fieldsplit_schur`)
     schur: Callable | None = None

@@ -47,16 +47,16 @@ def term(ctx):
     return F
 
 
-def pressure_schur(ctx, trial):
+def pressure_schur(ctx, test, trial):
     """The pressure's Schur complement, the velocity eliminated, approximated by the sum of
     the inverses of the pressure mass and Laplacian (`forms.fluid.pressure_schur`), at the
     current state. With a solid, p is pinned inside it: a zero-weighted term there puts
     those rows in the matrices' sparsity, where the conditions set the unit diagonal (as in
     the Jacobian; an empty row breaks the AMG)."""
-    forms = fluid.pressure_schur(trial.p, ctx.test.p, viscosity(ctx, ctx.Y), ctx.rate_factor,
+    forms = fluid.pressure_schur(trial.p, test.p, viscosity(ctx, ctx.Y), ctx.rate_factor,
                                  ctx.ale, ctx.dx_fluid)
     if ctx.deformable:
-        forms = [a + ctx.constant(0.0) * trial.p * ctx.test.p * ctx.dx_solid for a in forms]
+        forms = [a + ctx.constant(0.0) * trial.p * test.p * ctx.dx_solid for a in forms]
     return {"p": Complement(tuple(forms), after=("v",))}
 
 

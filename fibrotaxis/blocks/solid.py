@@ -35,7 +35,7 @@ def term(ctx):
     return F
 
 
-def velocity_schur(ctx, trial):
+def velocity_schur(ctx, test, trial):
     """The velocity's Schur complement, the displacement eliminated: the kinematic equation
     ∂t u = v ties u to v/κ within a step in the solid (A_uu = α_f κ M, A_uv = −α_f M there),
     so S = A_vv − A_vu A_uu⁻¹ A_uv = A_vv + (α_f/κ) K, K the stiffness ∂P/∂F at the state:
@@ -48,7 +48,7 @@ def velocity_schur(ctx, trial):
     if ctx.rate_factor is None:
         return {}
     dP = stress_tangent(ctx.material, deformation_gradient(ctx.Y.u), ufl.grad(trial.v))
-    stiffness = ctx.value_factor / ctx.rate_factor * ufl.inner(dP, ufl.grad(ctx.test.v)) * ctx.dx_solid
+    stiffness = ctx.value_factor / ctx.rate_factor * ufl.inner(dP, ufl.grad(test.v)) * ctx.dx_solid
     return {"v": Complement((stiffness,), after=("u",), kind="added")}
 
 

@@ -19,6 +19,7 @@ from fibrotaxis.parameters import dimensionless
 from fibrotaxis.scene.rules import field_groups, schur_container, schur_groups
 from fibrotaxis.solver import NewtonOptions, NewtonSolver, fieldsplit_options, split_name
 from fibrotaxis.stepping import policy_from_numerics
+from fibrotaxis.tolerances import LINEAR_RTOL
 
 from .initial import interface_profile, set_initial_state
 from .problem import Problem
@@ -39,11 +40,12 @@ def build(scene, comm=MPI.COMM_WORLD, dimless=None) -> Problem:
 
 def newton_options(scene, complements=None) -> NewtonOptions:
     """The scene's numerics.newton_* keys (the paper's tolerances by default) and its linear
-    solver: LU, or GMRES over numerics.fieldsplit's blocks of fields (default: each physics
-    block's fields together), blocks split as Schur complements by numerics.fieldsplit_schur,
-    the complement of a field the blocks approximate (`complements`: field → its
-    `fibrotaxis.blocks.Complement`) preconditioned by the approximation, where the fields
-    eliminated first include those it assumes."""
+    solver: LU, or GMRES (to `tolerances.LINEAR_RTOL`, or Newton's rtol if tighter) over
+    numerics.fieldsplit's blocks of fields (default: each physics block's fields together),
+    blocks split as Schur complements by numerics.fieldsplit_schur, the complement of a
+    field the blocks approximate (`complements`: field → its `fibrotaxis.blocks.Complement`)
+    preconditioned by the approximation, where the fields eliminated first include those it
+    assumes."""
     numerics = scene["numerics"]
     options = NewtonOptions(rtol=numerics["newton_rtol"], atol=numerics["newton_atol"],
                             stol=numerics["newton_stol"], max_it=numerics["newton_max_it"],
@@ -68,7 +70,8 @@ def newton_options(scene, complements=None) -> NewtonOptions:
         options.petsc.update(fieldsplit_options([split_name(g) for g in groups],
                                                 numerics["fieldsplit_type"],
                                                 options.fieldsplit_schur,
-                                                options.fieldsplit_user, vectors))
+                                                options.fieldsplit_user, vectors,
+                                                min(LINEAR_RTOL, numerics["newton_rtol"])))
     return options
 
 
@@ -81,7 +84,7 @@ def newton_solver(problem: Problem, options: NewtonOptions | None = None) -> New
                         fields=problem.fields.owned_dofs(),
                         options=options or newton_options(problem.scene, approximations),
                         form_compiler=problem.form_options, jit={"timeout": JIT_TIMEOUT_S},
-                        schur_forms={name: (c.kind, c.forms) for name, c in approximations.items()},
+                        schur_forms={name: c.forms for name, c in approximations.items()},
                         components=problem.fields.components())
 
 

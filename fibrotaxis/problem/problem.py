@@ -103,7 +103,7 @@ class Problem:
         out = {}
         for name, block in BLOCKS.items():
             if self.scene.uses(name) and block.schur is not None:
-                out.update(block.schur(ctx, self.fields.trials()))
+                out.update(block.schur(ctx, *self.fields.own_arguments()))
         return out
 
     def state_context(self) -> Context:

@@ -10,7 +10,6 @@ import ufl
 
 from fibrotaxis import compat
 from fibrotaxis.blocks import Field
-from fibrotaxis.solver import field_dofs
 
 __all__ = ["Named", "Fields"]
 
@@ -85,8 +84,12 @@ class Fields:
     def tests(self) -> Named:
         return Named(self.names, ufl.TestFunctions(self.W))
 
-    def trials(self) -> Named:
-        return Named(self.names, ufl.TrialFunctions(self.W))
+    def own_arguments(self) -> tuple[Named, Named]:
+        """(tests, trials) of each field on its own (collapsed) space: forms of one field's
+        block assembled at its size, not the mixed space's."""
+        spaces = [self.collapsed(name)[0] for name in self.names]
+        return (Named(self.names, [ufl.TestFunction(V) for V in spaces]),
+                Named(self.names, [ufl.TrialFunction(V) for V in spaces]))
 
     def components(self) -> dict[str, int]:
         """The number of components of each field (d for a vector field, else 1): in the
@@ -95,6 +98,12 @@ class Fields:
         return {f.name: d if f.vector else 1 for f in self.fields}
 
     def owned_dofs(self) -> dict[str, np.ndarray]:
-        """Owned local dof indices of each field (the Newton solver's per-field norms)."""
-        return dict(zip(self.names, field_dofs(self.W).values(), strict=True))
+        """Owned local dof indices of each field in the order of its own space's (the Newton
+        solver's per-field norms and the blocks assembled on a field's own space)."""
+        n_owned = self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs
+        out = {}
+        for name in self.names:
+            dofs = np.asarray(self.collapsed(name)[1], dtype=np.int32)
+            out[name] = dofs[dofs < n_owned]
+        return out
 
