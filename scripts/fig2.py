@@ -4,13 +4,15 @@
                            [--whole] [--run [--t-end 1.38] [--ranks K]]
 
 Prints the scene's dimensionless numbers against the caption's, builds the 3D mesh and the
-problem at the requested setting and reports their size and the direct solver's memory. The
-run is on the half domain z <= box[2]/2 (geometry.half_domain: half the dofs, the same solution
-as the whole box to the Newton tolerance, docs/numerics.md) unless --whole. Even the coarsest
-setting (eps = 80 um, h = eps/2: 170k dofs on the half domain) takes 6.4 GB and 45 s per
-Newton iteration with the direct solver, some 12 h for the 1.38 s on one core (docs/results.md),
-so the run is made only with --run (a bigger machine or a cluster, --ranks K); it then reports
-the direction and the two ridges. --quick: the coarsest setting, no run.
+problem at the requested setting and reports their size and the memory its solver needs (the
+scene's: GMRES with the nested Schur complements, no LU). The run is on the half domain
+z <= box[2]/2 (geometry.half_domain: half the dofs, the same solution as the whole box to the
+Newton tolerance, docs/numerics.md) unless --whole. Even the coarsest setting (eps = 80 um,
+h = eps/2: 170k dofs on the half domain) takes 2.6 GB and 119 s for a start-up step of 4
+Newton iterations on one core, 82 s on two ranks (LU: 6.4 GB, 181 s; docs/results.md), about
+10 h for the 1.38 s on two ranks, so the run is made only with --run (a bigger machine or a
+cluster, --ranks K); it then reports the direction and the two ridges. --quick: the coarsest
+setting, no run.
 """
 
 import sys
@@ -18,9 +20,9 @@ import sys
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
 from fibrotaxis import reproduce as R
 
-#: the measured direct-solver point: the coarsest setting's half domain, 169,920 dofs, peak
-#: 6.36 GB (2026-12-18)
-LU_DOFS, LU_GB = 169_920, 6.36
+#: the measured points, the coarsest setting's half domain on one rank: 169,920 dofs, peak
+#: 2.60 GB without LU (2026-12-20), 6.36 GB with LU (2026-12-18)
+DOFS, GB, LU_GB = 169_920, 2.60, 6.36
 COARSEST_EPS = 80e-6
 
 
@@ -50,10 +52,14 @@ def main(argv=None) -> int:
     R.say(f"fig2_3d at eps = {scene['numerics']['eps'] * 1e6:g} um, {scene['numerics']['resolution']}: "
           f"{cells} cells, {problem.dofs} dofs")
     if not args.run:
-        # LU fill in 3D grows about as N^(4/3) (nested dissection): the measured point scaled
-        need = LU_GB * (problem.dofs / LU_DOFS) ** (4 / 3)
-        R.say(f"not run: the direct solver needs about {need:.0f} GB here (measured: "
-              f"{LU_GB:g} GB at {LU_DOFS} dofs); pass --run on a machine that has it")
+        # the iterative solver's memory grows as N, LU's fill in 3D about as N^(4/3) (nested
+        # dissection): the measured points scaled
+        ratio = problem.dofs / DOFS
+        solver = scene["numerics"]["linear_solver"]
+        need = GB * ratio if solver == "fieldsplit" else LU_GB * ratio ** (4 / 3)
+        R.say(f"not run: the {solver} solver needs about {need:.2g} GB here (measured: "
+              f"{GB if solver == 'fieldsplit' else LU_GB:g} GB at {DOFS} dofs); pass --run "
+              f"on a machine that has it")
         lines += [(claim, "not run", paper[claim]) for claim in ("direction", "ridges", "symmetry")]
         R.compare("fig2_3d (not run: the mesh and the numbers only)", lines, args.out)
         return 0

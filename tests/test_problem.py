@@ -267,6 +267,9 @@ def test_a_schur_block_must_be_a_fieldsplit_block_of_two_fields(pairs, message):
                             "numerics.fieldsplit_schur": pairs})
     with pytest.raises(scene.SceneError, match="set it to 'fieldsplit'"):
         scene.load("fig3", {"numerics.fieldsplit_schur": [["c", "mu"]]})
+    # none: LU in a scene that splits (fig2_3d)
+    assert scene.load("fig2_3d", {"numerics.linear_solver": "lu",
+                                  "numerics.fieldsplit_schur": []})["numerics"]["linear_solver"] == "lu"
 
 
 @pytest.mark.parametrize("groups, message", [

@@ -79,5 +79,6 @@ class Block:
     #: another one (the fibers enter the solid's strain energy)
     term: Callable | None = None
     #: approximations of the Schur complements of its fields, schur(ctx, test, trial) ->
-    #: {field: Complement}, test and trial by field on the field's own space (the preconditioner of `numerics.fieldsplit_schur`)
+    #: {field: Complement}, test and trial by field on the field's own space (the
+    #: preconditioner of `numerics.fieldsplit_schur`)
     schur: Callable | None = None

@@ -493,14 +493,14 @@ def schur_container(entry, blocks, entries):
 
 def _fieldsplit_schur(s: dict) -> None:
     """Each block split as a Schur complement is one of the fieldsplit blocks, its fields in
-    two groups."""
+    two groups. An empty list is none (e.g. to take LU in a scene that splits)."""
     entries, num = s["numerics"]["fieldsplit_schur"], s["numerics"]
-    if entries is None:
+    if not entries:
         return
     key = f"'numerics.fieldsplit_schur' = {entries}"
     if num["linear_solver"] != "fieldsplit":
         fail(f"{key} is given, but 'numerics.linear_solver' = {num['linear_solver']!r}: set "
-             f"it to 'fieldsplit' as well")
+             f"it to 'fieldsplit' as well, or 'numerics.fieldsplit_schur' to []")
     blocks = num["fieldsplit"] or field_groups(s["scene"]["physics"])
     split = [schur_groups(entry) for entry in entries]
     for entry, (first, second) in zip(entries, split):
