@@ -34,8 +34,9 @@ import dolfinx.fem.petsc
 from . import compat, tolerances as T
 from .genalpha import is_mixed
 
-__all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "field_dofs", "split_index_sets",
-           "split_block", "split_name", "fieldsplit_options", "LU_OPTIONS"]
+__all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "owned", "field_dofs",
+           "split_index_sets", "split_block", "split_name", "fieldsplit_options",
+           "AMG_COARSENING", "LU_OPTIONS"]
 
 #: a direct solve by MUMPS' LU (PETSc options)
 LU_OPTIONS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
@@ -46,9 +47,20 @@ LU_OPTIONS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type
 #: 17 GMRES iterations per Newton iteration against 35 with the components coarsened apart)
 NODAL_AMG = {"pc_hypre_boomeramg_nodal_coarsen": 6, "pc_hypre_boomeramg_vec_interp_variant": 2}
 
+#: BoomerAMG's coarsening, by name: hypre's default (Falgout's classical coarsening), or HMIS
+#: with ext+i interpolation, at most 4 weights per row and strong threshold 0.5, hypre's advice
+#: for 3D, where the classical one builds dense coarse levels (docs/results.md: Fig. 2's
+#: coarsest half domain, the same GMRES iterations, the linear solves 2.0x faster, 13 % less
+#: memory; in 2D no gain, so the scenes' "auto" is HMIS in 3D only)
+AMG_COARSENING = {
+    "falgout": {},
+    "hmis": {"pc_hypre_boomeramg_coarsen_type": "HMIS", "pc_hypre_boomeramg_interp_type": "ext+i",
+             "pc_hypre_boomeramg_P_max": 4, "pc_hypre_boomeramg_strong_threshold": 0.5}}
+
 
 def fieldsplit_options(blocks: list[str], kind: str = "multiplicative", schur=None,
-                       user=None, vectors=(), rtol: float = T.LINEAR_RTOL) -> dict:
+                       user=None, vectors=(), rtol: float = T.LINEAR_RTOL,
+                       amg: dict | None = None) -> dict:
     """GMRES to `rtol` preconditioned by PCFIELDSPLIT over `blocks` (their names), combined
     as `kind`, each block solved by MUMPS' LU: exact block solves, so that the GMRES
     iterations measure the coupling between the blocks alone; or, for the blocks in `schur`
@@ -59,17 +71,18 @@ def fieldsplit_options(blocks: list[str], kind: str = "multiplicative", schur=No
     BoomerAMG V-cycle (one field) or LU (several). The complement is preconditioned by
     A₁₁ − A₁₀ diag(A₀₀)⁻¹ A₀₁, or, for the blocks in `user` (name → "inverses" or "added"),
     by the caller's approximation: `SumOfInverses`, or its matrix in place of PETSc's. The
-    BoomerAMG of a field in `vectors` (several components) is nodal (`NODAL_AMG`)."""
+    BoomerAMG of a field in `vectors` (several components) is nodal (`NODAL_AMG`); every
+    BoomerAMG gets the options `amg` (e.g. one of `AMG_COARSENING`)."""
     options = {"ksp_type": "gmres", "ksp_gmres_restart": 200, "ksp_rtol": rtol,
                "ksp_max_it": 400, "pc_type": "fieldsplit", "pc_fieldsplit_type": kind}
-    schur, user = schur or {}, user or {}
+    schur, user, amg = schur or {}, user or {}, amg or {}
 
     def solver_of(prefix, name, fields):
         if name not in schur:
             if fields == 1:
                 nodal = NODAL_AMG if name in vectors else {}
                 return {prefix + k: v for k, v in
-                        {"ksp_type": "preonly", "pc_type": "hypre", **nodal}.items()}
+                        {"ksp_type": "preonly", "pc_type": "hypre", **nodal, **amg}.items()}
             return {prefix + k: v for k, v in LU_OPTIONS.items()}
         out = {prefix + "ksp_type": "preonly", prefix + "pc_type": "fieldsplit",
                prefix + "pc_fieldsplit_type": "schur",
@@ -80,7 +93,8 @@ def fieldsplit_options(blocks: list[str], kind: str = "multiplicative", schur=No
             inner = f"{prefix}fieldsplit_{split_name(group)}_"
             if i == 1 and user.get(name) == "inverses":
                 out.update({inner + "ksp_type": "preonly", inner + "pc_type": "python",
-                            inner + "pc_python_type": f"{__name__}.SumOfInverses"})
+                            inner + "pc_python_type": f"{__name__}.SumOfInverses",
+                            **{f"{inner}{SumOfInverses.SHARED}{k}": v for k, v in amg.items()}})
             else:
                 out.update(solver_of(inner, split_name(group), len(group)))
         return out
@@ -96,24 +110,38 @@ class SumOfInverses:
         y = Σᵢ Aᵢ⁻¹ x + z (zᵀx)/(zᵀSz),
 
     the sum of the inverses of simpler operators, each Aᵢ⁻¹ by one BoomerAMG V-cycle (options
-    under ``<prefix>inverse_<i>_``), and S inverted exactly on the constant mode z (zero on the
-    rows Dirichlet conditions hold): a closed box leaves the pressure level to the solid's
-    compliance alone, an eigenvalue of the preconditioned complement 1e-4 of the others
-    (docs/results.md). The Aᵢ and z come with the preconditioning matrix (a `_Matrices`
-    shell, re-assembled with each Jacobian: then zᵀSz is recomputed, one solve of S's A₀₀)."""
+    under ``<prefix>inverse_<i>_``, or under ``<prefix>inverse_`` for all), and S inverted
+    exactly on the constant mode z (zero on the rows Dirichlet conditions hold): a closed box
+    leaves the pressure level to the solid's compliance alone, an eigenvalue of the
+    preconditioned complement 1e-4 of the others (docs/results.md). The Aᵢ and z come with
+    the preconditioning matrix (a `_Matrices` shell, re-assembled with each Jacobian: then zᵀSz
+    is recomputed, one solve of S's A₀₀)."""
+
+    SHARED = "inverse_"
 
     def setUp(self, pc):
         S, shell = pc.getOperators()
         context = shell.getPythonContext()
         if not hasattr(self, "ksps"):
             self.ksps = []
+            shared = f"{pc.getOptionsPrefix()}{self.SHARED}"
+            opts = PETSc.Options()
+            common = {key[len(shared):]: value for key, value in opts.getAll().items()
+                      if key.startswith(shared) and not key[len(shared):][:1].isdigit()}
             for i, A in enumerate(context.matrices):
+                # the shared options as this inverse's own while it reads them (its own win)
+                added = [f"{shared}{i}_{key}" for key in common
+                         if not opts.hasName(f"{shared}{i}_{key}")]
+                for name in added:
+                    opts[name] = common[name[len(f"{shared}{i}_"):]]
                 ksp = PETSc.KSP().create(A.getComm())
-                ksp.setOptionsPrefix(f"{pc.getOptionsPrefix()}inverse_{i}_")
+                ksp.setOptionsPrefix(f"{shared}{i}_")
                 ksp.setOperators(A)
                 ksp.setType("preonly")
                 ksp.getPC().setType("hypre")
                 ksp.setFromOptions()
+                for name in added:
+                    opts.delValue(name)
                 self.ksps.append(ksp)
             self._w = context.mode.duplicate()
         self._z = context.mode
@@ -265,17 +293,18 @@ class NewtonResult:
     initial_residuals: dict[str, float]
 
 
+def owned(V, dofs) -> np.ndarray:
+    """The local dof indices `dofs` of space V that this rank owns (ghosts dropped)."""
+    dofs = np.asarray(dofs, dtype=np.int32)
+    return dofs[dofs < V.dofmap.index_map.size_local * V.dofmap.index_map_bs]
+
+
 def field_dofs(V) -> dict[str, np.ndarray]:
     """Owned local dof indices of each sub-space ("0", "1", ...) of a mixed space, or of the
     whole space ("y") when it is not mixed."""
-    n_owned = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
     if not is_mixed(V):
-        return {"y": np.arange(n_owned, dtype=np.int32)}
-    out = {}
-    for i in range(V.num_sub_spaces):
-        dofs = np.asarray(V.sub(i).collapse()[1], dtype=np.int32)
-        out[str(i)] = dofs[dofs < n_owned]
-    return out
+        return {"y": owned(V, np.arange(V.dofmap.index_map.size_local * V.dofmap.index_map_bs))}
+    return {str(i): owned(V, V.sub(i).collapse()[1]) for i in range(V.num_sub_spaces)}
 
 
 class NewtonSolver:

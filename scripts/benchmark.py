@@ -1,6 +1,7 @@
-"""Cost of a scene at two resolutions: the rigid-wall droplet (fluid blocks only) or Fig. 3.
+"""Cost of a scene at two resolutions: the rigid-wall droplet (fluid blocks only), Fig. 3 or
+Fig. 2 in 3D.
 
-    .venv/bin/python scripts/benchmark.py [--scene rigid_droplet|fig3] [--time 10]
+    .venv/bin/python scripts/benchmark.py [--scene rigid_droplet|fig3|fig2_3d] [--time 10]
         [--resolutions coarse medium] [--ordering N] [--set key=value ...]
 
 Prints the BLAS the process loaded, the MUMPS ordering asked for (ICNTL(7)) and the MPI ranks,
@@ -15,7 +16,8 @@ complements are used as in a run. Another BLAS for one run:
 LD_PRELOAD=/usr/lib/x86_64-linux-gnu/blas/libblas.so.3 (Debian's reference BLAS) or
 .../openblas-serial/libblas.so.3. Defaults: fig3 with eps = 40 um and a fixed 5 ms step
 (the CI runs' settings), the rigid droplet with a fast mobility (Pe ~ 9) started 15 deg off
-equilibrium.
+equilibrium, Fig. 2 at its coarsest setting (eps = 80 um) on the half domain with its own
+solver (no LU; `--time 0.061`: the three start-up steps to 0.3 ms).
 """
 
 import argparse
@@ -35,7 +37,9 @@ EVENTS = {"assembly": ("SNESFunctionEval", "SNESJacobianEval"), "linear": ("KSPS
           "factorisation": ("MatLUFactorNum", "MatLUFactorSym")}
 DEFAULTS = {"rigid_droplet": ["numerics.M=2e-9", "numerics.dt=5e-3", "droplet.theta0_deg=90",
                               "numerics.time_stepping=fixed"],
-            "fig3": ["numerics.eps=40e-6", "numerics.dt=5e-3", "numerics.time_stepping=fixed"]}
+            "fig3": ["numerics.eps=40e-6", "numerics.dt=5e-3", "numerics.time_stepping=fixed"],
+            "fig2_3d": ["numerics.eps=80e-6", "geometry.half_domain=true", "numerics.dt=5e-3",
+                        "numerics.time_stepping=fixed"]}
 
 
 def seconds(names):
@@ -87,15 +91,24 @@ def main():
         before = {k: seconds(v) for k, v in EVENTS.items()}
         lu_before = factorisations()
         t0 = time.perf_counter()
-        report = march(problem.ga, solver, args.time, P.time_policy(problem),
-                       on_step=lambda r, _: track.append((problem.ga.t, O.centroid(problem)[0])))
+
+        def progress(result, step):
+            track.append((problem.ga.t, O.centroid(problem)[0]))
+            say(f"  step {len(track)}: t = {problem.ga.t * d.time:.4g} s, dt = "
+                f"{step.dt * d.time:.3g} s, {result.iterations} Newton iterations, "
+                f"{solver.linear_iterations} Krylov iterations so far, "
+                f"{time.perf_counter() - t0:.0f} s")
+
+        report = march(problem.ga, solver, args.time, P.time_policy(problem), on_step=progress)
         n = report.steps
         wall = (time.perf_counter() - t0) / n
         parts = {k: (seconds(v) - before[k]) / n for k, v in EVENTS.items()}
         rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
         t, x = np.array(track).T
         late = t >= t[-1] / 2
-        velocity = np.polyfit(t[late], x[late], 1)[0] * d.velocity * 1e6
+        # a velocity needs two steps in the last half of the run
+        velocity = (np.polyfit(t[late], x[late], 1)[0] * d.velocity * 1e6 if late.sum() > 1
+                    else float("nan"))
         say(f"{res:<10} {problem.dofs:8d} {n:5d} "
             f"{report.newton_iterations / n:11.2f} {(factorisations() - lu_before) / n:7.2f} "
             f"{ORDERINGS.get(used_ordering(solver), '-'):>8} "

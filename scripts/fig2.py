@@ -8,11 +8,11 @@ problem at the requested setting and reports their size and the memory its solve
 scene's: GMRES with the nested Schur complements, no LU). The run is on the half domain
 z <= box[2]/2 (geometry.half_domain: half the dofs, the same solution as the whole box to the
 Newton tolerance, docs/numerics.md) unless --whole. Even the coarsest setting (eps = 80 um,
-h = eps/2: 170k dofs on the half domain) takes 2.6 GB and 119 s for a start-up step of 4
-Newton iterations on one core, 82 s on two ranks (LU: 6.4 GB, 181 s; docs/results.md), about
-10 h for the 1.38 s on two ranks, so the run is made only with --run (a bigger machine or a
-cluster, --ranks K); it then reports the direction and the two ridges. --quick: the coarsest
-setting, no run.
+h = eps/2: 170k dofs on the half domain) takes 2.2 GB and 120 s per start-up step (4-5 Newton
+iterations) on one core, 65 s on two ranks (LU: 6.4 GB, 181 s; docs/results.md), about 6 h
+for the 1.38 s on two ranks, so the run is made only with --run (a bigger machine, --ranks K,
+or a cluster: docs/figures.md, "Fig. 2 on a SLURM cluster"); it then reports the direction
+and the two ridges. --quick: the coarsest setting, no run.
 """
 
 import sys
@@ -21,8 +21,8 @@ from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
 from fibrotaxis import reproduce as R
 
 #: the measured points, the coarsest setting's half domain on one rank: 169,920 dofs, peak
-#: 2.60 GB without LU (2026-12-20), 6.36 GB with LU (2026-12-18)
-DOFS, GB, LU_GB = 169_920, 2.60, 6.36
+#: 2.20 GB without LU (2026-12-21), 6.36 GB with LU (2026-12-18)
+DOFS, GB, LU_GB = 169_920, 2.20, 6.36
 COARSEST_EPS = 80e-6
 
 
@@ -56,10 +56,10 @@ def main(argv=None) -> int:
         # dissection): the measured points scaled
         ratio = problem.dofs / DOFS
         solver = scene["numerics"]["linear_solver"]
-        need = GB * ratio if solver == "fieldsplit" else LU_GB * ratio ** (4 / 3)
-        R.say(f"not run: the {solver} solver needs about {need:.2g} GB here (measured: "
-              f"{GB if solver == 'fieldsplit' else LU_GB:g} GB at {DOFS} dofs); pass --run "
-              f"on a machine that has it")
+        measured, growth = (GB, 1.0) if solver == "fieldsplit" else (LU_GB, 4 / 3)
+        R.say(f"not run: the {solver} solver needs about {measured * ratio ** growth:.2g} GB "
+              f"here (measured: {measured:g} GB at {DOFS} dofs); pass --run on a machine "
+              f"that has it")
         lines += [(claim, "not run", paper[claim]) for claim in ("direction", "ridges", "symmetry")]
         R.compare("fig2_3d (not run: the mesh and the numbers only)", lines, args.out)
         return 0

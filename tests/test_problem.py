@@ -1,6 +1,8 @@
 """The problem's composition: fields by name in the blocks' order, the index sets a PETSc
 fieldsplit needs, and the residual as the sum of the used blocks' terms."""
 
+import re
+
 import numpy as np
 import pytest
 from mpi4py import MPI
@@ -198,6 +200,63 @@ def test_a_group_of_a_schur_split_may_be_split_again():
     assert petsc["fieldsplit_c_mu_fieldsplit_mu_pc_type"] == "hypre"
     assert "fieldsplit_c_mu_fieldsplit_mu_pc_hypre_boomeramg_nodal_coarsen" not in petsc
     assert petsc["fieldsplit_c_mu_pc_fieldsplit_schur_precondition"] == "selfp"
+
+
+@pytest.mark.parametrize("name, coarsening", [("fig3", "falgout"), ("fig2_3d", "hmis")])
+def test_every_boomeramg_gets_the_coarsening_of_its_dimension(name, coarsening):
+    """numerics.amg_coarsening = "auto": HMIS (hypre's advice for 3D) on every BoomerAMG of a
+    3D scene, the inverses of the pressure's complement included (under their shared
+    prefix), hypre's default in 2D; a scene's own choice wins."""
+    from fibrotaxis.blocks import Complement
+    from fibrotaxis.problem import newton_options
+    from fibrotaxis.solver import AMG_COARSENING
+    complements = {"p": Complement((), after=("v",))}
+    keys = {"numerics.linear_solver": "fieldsplit",
+            "numerics.fieldsplit_schur": [[["v", "u"], ["p"]], [["u"], ["v"]], ["c", "mu"]]}
+    for choice, expected in (("auto", coarsening), ("falgout", "falgout"), ("hmis", "hmis")):
+        petsc = newton_options(scene.load(name, {**keys, "numerics.amg_coarsening": choice}),
+                               complements).petsc
+        hypre = [k[:-len("pc_type")] for k, v in petsc.items() if v == "hypre"]
+        assert len(hypre) == 4
+        prefixes = hypre + ["fieldsplit_v_p_u_fieldsplit_p_inverse_"]
+        for prefix in prefixes:
+            assert {k: petsc.get(prefix + k) for k in AMG_COARSENING["hmis"]} == {
+                k: AMG_COARSENING[expected].get(k) for k in AMG_COARSENING["hmis"]}, prefix
+
+
+def test_the_inverses_share_the_options_under_their_common_prefix(tmp_path):
+    """Options under <prefix>inverse_ reach every inverse's BoomerAMG, an inverse's own
+    (<prefix>inverse_<i>_) win, and the options database is left as it was."""
+    from petsc4py import PETSc
+    from fibrotaxis.solver import SumOfInverses, _Matrices
+    n = 4
+    aij = lambda d: PETSc.Mat().createAIJ((n, n), csr=(  # noqa: E731
+        np.arange(n + 1, dtype=PETSc.IntType), np.arange(n, dtype=PETSc.IntType), d),
+        comm=MPI.COMM_SELF)
+    context = _Matrices(PETSc.Vec().createWithArray(np.ones(n), comm=MPI.COMM_SELF))
+    context.matrices = [aij(np.full(n, 2.0)), aij(np.full(n, 3.0))]
+    shell = PETSc.Mat().createPython((n, n), context, comm=MPI.COMM_SELF)
+    shell.setUp()
+    opts = PETSc.Options()
+    opts["tsi_inverse_pc_hypre_boomeramg_coarsen_type"] = "HMIS"
+    opts["tsi_inverse_1_pc_hypre_boomeramg_coarsen_type"] = "PMIS"
+    before = dict(opts.getAll())
+    pc = PETSc.PC().createPython(SumOfInverses(), comm=MPI.COMM_SELF)
+    pc.setOptionsPrefix("tsi_")
+    pc.setOperators(aij(np.full(n, 5.0)), shell)
+    pc.setUp()
+    assert dict(opts.getAll()) == before
+    y = shell.createVecLeft()
+    pc.apply(context.mode, y)                        # sets the inverses' BoomerAMG up
+    for i, expected in enumerate(("HMIS", "PMIS")):
+        path = tmp_path / f"inverse_{i}.txt"
+        viewer = PETSc.Viewer().createASCII(str(path), comm=MPI.COMM_SELF)
+        pc.getPythonContext().ksps[i].getPC().view(viewer)
+        viewer.destroy()
+        assert re.search(rf"Coarsen type\s+{expected}\n", path.read_text())
+    for name in ("tsi_inverse_pc_hypre_boomeramg_coarsen_type",
+                 "tsi_inverse_1_pc_hypre_boomeramg_coarsen_type"):
+        opts.delValue(name)
 
 
 def test_an_approximation_serves_only_the_split_it_assumes():

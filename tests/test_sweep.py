@@ -154,6 +154,33 @@ def test_snakemake_plans_every_point(tmp_path, profile):
     assert "run          77" in out and "gather        1" in out, out[-2000:]
 
 
+#: docs/figures.md's Fig. 2 on a SLURM cluster
+FIG2_SET = ["geometry.half_domain=true", "numerics.resolution=medium"]
+FIG2_CONFIG = ["scene=fig2_3d", f"set={json.dumps(FIG2_SET)}", "ranks=160", "launcher=srun -n {n}",
+               "max_wall_s=82800"]
+
+
+def test_the_fig2_cluster_command_plans_the_run_fig2_py_draws(tmp_path):
+    """One job of 160 tasks with the resources the scaling study predicts, the run stopped
+    cleanly before the job's limit; its folder is the one `fig2.py --run --resolution medium`
+    reuses (the same scene as it will run)."""
+    done = _snakemake("-n", "--directory", str(tmp_path), "--profile",
+                      str(WORKFLOW / "profiles" / "slurm"), "--config", *FIG2_CONFIG,
+                      "--set-resources", "run:runtime=1440", "run:mem_mb_per_cpu=4000",
+                      cwd=tmp_path)
+    assert done.returncode == 0, done.stderr[-3000:]
+    out = done.stdout + done.stderr
+    assert "run           1" in out and "gather        1" in out, out[-2000:]
+    cluster = Plan.from_config({"scene": "fig2_3d", "out": str(tmp_path), "set": FIG2_SET,
+                                "ranks": 160, "launcher": "srun -n {n}", "max_wall_s": 82800})
+    command = cluster.command("base", restart=False)
+    assert command[:3] == ["srun", "-n", "160"] and command[-2] == "--max-wall"
+    from fibrotaxis import reproduce as R
+    args = R.parser("fig2", "", follow=False).parse_args(
+        ["--resolution", "medium", "--out", str(tmp_path), "--set", "geometry.half_domain=true"])
+    assert R.plan(args, "fig2_3d").scene_text("base") == cluster.scene_text("base")
+
+
 def test_a_killed_point_resumes_and_a_changed_scene_starts_again(tmp_path):
     """A point's folder with a checkpoint of the same scene goes on from it; one of another
     scene is emptied and run from the start."""

@@ -17,7 +17,8 @@ from fibrotaxis.blocks import BLOCKS
 from fibrotaxis.meshing import build_mesh
 from fibrotaxis.parameters import dimensionless
 from fibrotaxis.scene.rules import field_groups, schur_container, schur_groups
-from fibrotaxis.solver import NewtonOptions, NewtonSolver, fieldsplit_options, split_name
+from fibrotaxis.solver import (AMG_COARSENING, NewtonOptions, NewtonSolver, fieldsplit_options,
+                               split_name)
 from fibrotaxis.stepping import policy_from_numerics
 from fibrotaxis.tolerances import LINEAR_RTOL
 
@@ -67,11 +68,15 @@ def newton_options(scene, complements=None) -> NewtonOptions:
         del options.petsc["pc_factor_mat_solver_type"]
         vectors = [f.name for name, b in BLOCKS.items() if scene.uses(name) for f in b.fields
                    if f.vector]
+        coarsening = numerics["amg_coarsening"]
+        if coarsening == "auto":
+            coarsening = "hmis" if scene.dim == 3 else "falgout"
         options.petsc.update(fieldsplit_options([split_name(g) for g in groups],
                                                 numerics["fieldsplit_type"],
                                                 options.fieldsplit_schur,
                                                 options.fieldsplit_user, vectors,
-                                                min(LINEAR_RTOL, numerics["newton_rtol"])))
+                                                min(LINEAR_RTOL, numerics["newton_rtol"]),
+                                                AMG_COARSENING[coarsening]))
     return options
 
 

@@ -10,6 +10,7 @@ import ufl
 
 from fibrotaxis import compat
 from fibrotaxis.blocks import Field
+from fibrotaxis.solver import owned
 
 __all__ = ["Named", "Fields"]
 
@@ -100,10 +101,5 @@ class Fields:
     def owned_dofs(self) -> dict[str, np.ndarray]:
         """Owned local dof indices of each field in the order of its own space's (the Newton
         solver's per-field norms and the blocks assembled on a field's own space)."""
-        n_owned = self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs
-        out = {}
-        for name in self.names:
-            dofs = np.asarray(self.collapsed(name)[1], dtype=np.int32)
-            out[name] = dofs[dofs < n_owned]
-        return out
+        return {name: owned(self.W, self.collapsed(name)[1]) for name in self.names}
 

@@ -164,6 +164,11 @@ _CORE: dict[str, dict[str, Key]] = {
                                 "[\"c\", \"mu\"] (the phase field without LU), "
                                 "[[\"v\", \"u\"], [\"p\"]] (the pressure's complement, "
                                 "preconditioned by its mass and Laplacian)"),
+        "amg_coarsening": Key(str, "auto", choice("auto", "falgout", "hmis"),
+                              "fieldsplit: BoomerAMG's coarsening: falgout (hypre's default) or "
+                              "hmis (with ext+i interpolation, at most 4 weights per row, "
+                              "strong threshold 0.5: hypre's advice for 3D); auto: hmis in 3D, "
+                              "falgout in 2D"),
         "fieldsplit_type": Key(str, "multiplicative",
                                choice("multiplicative", "additive", "symmetric_multiplicative"),
                                "fieldsplit: how the blocks are combined (block Gauss-Seidel, "
