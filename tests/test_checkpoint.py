@@ -127,8 +127,9 @@ def _assert_same_summary(ref, got, path=""):
         assert got == ref, path
 
 
+# remeshing on 2 ranks (3 min) is slow: the 2-rank restart of the default test is the adaptive one
 @pytest.mark.parametrize("case, ranks", [("adaptive", 1), ("adaptive", 2), ("remeshing", 1),
-                                         ("remeshing", 2)])
+                                         pytest.param("remeshing", 2, marks=pytest.mark.slow)])
 def test_a_killed_run_restarts_exactly(tmp_path, case, ranks):
     """Killed half-way (after a complete checkpoint), restarted: the same time-series rows and
     summary as the uninterrupted run, fields written on in a new file, run.json recording the
