@@ -99,7 +99,7 @@ def _droplet_refinement(scene, s: float, box, t: float, band: float):
     swept = ()
     if "wetting" in scene and scene["wetting"]["theta_deg"] != d["theta0_deg"]:
         swept = relaxation_caps(cap, t, d["theta0_deg"], scene["wetting"]["theta_deg"], band)
-    if d["path"] is None or scene["numerics"]["follow_interface"]:
+    if not d["path"] or scene["numerics"]["follow_interface"]:
         return (cap,), swept, ()
     a, b = (x * s for x in d["path"])
     lo, hi = (a, t - band), (b, cap.centre[1] + R + band)

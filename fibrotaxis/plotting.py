@@ -70,43 +70,72 @@ def mesh_picture(meshdata, path: str | Path, title: str = "") -> Path:
     return path
 
 
-def final_state_picture(problem, path, magnify: float = 1.0, fibers=()) -> Path:
-    """The state of a run on its deformed mesh: displaced by `magnify` × u (default: true
-    scale; magnifying the whole picture would make the c = 1/2 line overhang a high ridge: the
-    ridges are drawn magnified in droplet.png's insets, solid only), the fluid coloured by c (2D),
-    the solid by u_y, the c = 1/2 iso-line (3D: iso-surface, seen obliquely), the fiber
-    directions as arrows (serial)."""
+def _state_grid(problem):
+    """The last accepted state on P1, c and u (as point data "c", "u"; the cell tags as cell data
+    "tag"), on the whole mesh: each rank's owned cells gathered on rank 0 into one grid whose
+    points are the P1 dofs in their global numbering (None on the other ranks)."""
     import pyvista
     from dolfinx import fem
 
     mesh = problem.mesh
-    deformable = problem.scene.uses("solid")
-    d = mesh.geometry.dim
+    d, tdim = mesh.geometry.dim, mesh.topology.dim
     P1 = compat.function_space(mesh, "Lagrange", 1)
-    P1v = compat.function_space(mesh, "Lagrange", 1, (d,))
-    grid = pyvista.UnstructuredGrid(*compat.vtk_mesh(P1))
+    topology, types, x = compat.vtk_mesh(P1)        # points: the local P1 dofs
+    imap = P1.dofmap.index_map
+    glob = imap.local_to_global(np.arange(imap.size_local + imap.num_ghosts, dtype=np.int32))
+    owned = mesh.topology.index_map(tdim).size_local  # owned cells first, any ghosts after
+    cells = topology.reshape(len(types), -1)[:owned].copy()
+    cells[:, 1:] = glob[cells[:, 1:]]                 # (one cell type: n, its n points)
     c = fem.Function(P1)
     c.interpolate(problem.field("c"))
-    grid.point_data["c"] = c.x.array.real
-    u = np.zeros((grid.n_points, 3))
-    if deformable:
-        uh = fem.Function(P1v)
+    u = np.zeros((len(glob), 3))
+    if problem.scene.uses("solid"):
+        uh = fem.Function(compat.function_space(mesh, "Lagrange", 1, (d,)))
         uh.interpolate(problem.field("u"))
         u[:, :d] = uh.x.array.reshape(-1, d)
+    ct = problem.meshdata.cell_tags
+    tag = np.zeros(owned, dtype=np.int32)
+    mine = ct.indices < owned
+    tag[ct.indices[mine]] = ct.values[mine]
+    parts = mesh.comm.gather((glob, x, c.x.array.real.copy(), u, cells, types[:owned], tag), root=0)
+    if parts is None:
+        return None
+    points, cvals, uvals = np.zeros((imap.size_global, 3)), np.zeros(imap.size_global), \
+        np.zeros((imap.size_global, 3))
+    for g, xs, cs, us, *_ in parts:          # a point shared by ranks has the same values
+        points[g], cvals[g], uvals[g] = xs, cs, us
+    grid = pyvista.UnstructuredGrid(np.concatenate([p[4] for p in parts]).ravel(),
+                                    np.concatenate([p[5] for p in parts]), points)
+    grid.point_data["c"], grid.point_data["u"] = cvals, uvals
+    grid.cell_data["tag"] = np.concatenate([p[6] for p in parts])
+    return grid
+
+
+def final_state_picture(problem, path, magnify: float = 1.0, fibers=()) -> Path | None:
+    """The state of a run on its deformed mesh: displaced by `magnify` × u (default: true
+    scale; magnifying the whole picture would make the c = 1/2 line overhang a high ridge: the
+    ridges are drawn magnified in droplet.png's insets, solid only), the fluid coloured by c (2D),
+    the solid by u_y, the c = 1/2 iso-line (3D: iso-surface, seen obliquely), the fiber
+    directions as arrows. Collective: every rank hands its cells to rank 0, which draws (the
+    path there, None elsewhere)."""
+    import pyvista
+
+    grid = _state_grid(problem)
+    if grid is None:
+        return None
+    d = problem.mesh.geometry.dim
+    u = grid.point_data["u"]
     grid.point_data["u_y"] = u[:, 1] * problem.dimless.length * 1e6
     grid.points[:] = grid.points + magnify * u
-    ct = problem.meshdata.cell_tags
-    marker = np.zeros(grid.n_cells, dtype=np.int32)
-    drawn = ct.indices < grid.n_cells
-    marker[ct.indices[drawn]] = ct.values[drawn]
+    tag = grid.cell_data["tag"]
     plotter = pyvista.Plotter(off_screen=True, window_size=(1800, 900))
-    fluid = grid.extract_cells(np.flatnonzero(marker == T.FLUID))
+    fluid = grid.extract_cells(np.flatnonzero(tag == T.FLUID))
     bar = dict(vertical=False, width=0.35, height=0.05, position_y=0.9)
     if d == 2:
         plotter.add_mesh(fluid, scalars="c", cmap="Blues", clim=[0, 1], show_scalar_bar=True,
                          scalar_bar_args=dict(bar, title="c", position_x=0.08))
-    if deformable:
-        solid = grid.extract_cells(np.flatnonzero(marker == T.SOLID))
+    if problem.scene.uses("solid"):
+        solid = grid.extract_cells(np.flatnonzero(tag == T.SOLID))
         plotter.add_mesh(solid, scalars="u_y", cmap="coolwarm", show_scalar_bar=True,
                          scalar_bar_args=dict(bar, title="u_y [um]" + (
                              f" (drawn x{magnify:g})" if magnify != 1 else ""),
@@ -140,11 +169,12 @@ def final_state_picture(problem, path, magnify: float = 1.0, fibers=()) -> Path:
 
 
 def run_pictures(problem, out: Path) -> None:
-    """The pictures of a run's output folder (rank 0): those drawn from its files
-    (`figures.plot_run`, as `fibrotaxis plot` redraws them), and for a droplet run in serial
-    final.png from the state itself."""
+    """The pictures of a run's output folder (collective): for a droplet run final.png from the
+    state itself, then those drawn from its files (`figures.plot_run`, as `fibrotaxis plot`
+    redraws them; rank 0, after the collective part)."""
     from .figures import plot_run
-    plot_run(out)
-    if problem.scene["geometry"]["kind"] != "turek_hron" and problem.mesh.comm.size == 1:
+    if problem.scene["geometry"]["kind"] != "turek_hron":
         final_state_picture(problem, Path(out) / "final.png",
                             fibers=[f.direction for f in problem.dimless.fibers])
+    if problem.mesh.comm.rank == 0:
+        plot_run(out)

@@ -15,8 +15,8 @@ from .output import say
 from .scene import SceneError
 from .sweep import Plan, gather, snakemake
 
-__all__ = ["PAPER", "QUICK", "parser", "output_folder", "plan", "execute", "compare",
-           "ratio_percent", "printed_agrees", "printed_tolerance"]
+__all__ = ["PAPER", "QUICK", "parser", "output_folder", "plan", "execute", "execute_one",
+           "compare", "ratio_percent", "printed_agrees", "printed_tolerance"]
 
 #: what the paper reports in its text and captions (Bhopalam, Bueno & Gomez), per figure
 PAPER = {
@@ -135,6 +135,18 @@ def execute(p: Plan, jobs: int) -> list[dict]:
         if row["status"] != "completed":
             say(f"  {row['point']}: {row['status']}")
     return rows
+
+
+def execute_one(p: Plan, jobs: int):
+    """`execute` of a plan of one point: its run (a RunData with its summary), or SystemExit
+    naming the run's log when it left none (a crash or a kill: rerunning resumes it)."""
+    execute(p, jobs)
+    (name,) = p.points
+    run = p.runs().get(name)
+    if run is None or run.summary is None:
+        raise SystemExit(f"{p.scene}: the run left no summary (its log: {p.out}/logs/{name}.log); "
+                         f"the same command again resumes it from its last checkpoint")
+    return run
 
 
 def printed_tolerance(text: str) -> float:

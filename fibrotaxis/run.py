@@ -321,7 +321,7 @@ def _execute(run, out: Path, progress: bool) -> dict:
     }
     comm = problem.mesh.comm
     output.write_summary(out, summary, comm)
-    if comm.rank == 0 and problem.scene["outputs"]["pictures"] and recorder.rows:
+    if problem.scene["outputs"]["pictures"] and recorder.rows:
         from .plotting import run_pictures
         run_pictures(problem, out)
     return summary

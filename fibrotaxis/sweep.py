@@ -169,6 +169,14 @@ def _toml_value(value) -> str:
     return tomli_w.dumps({"v": value})[4:].strip()
 
 
+def launch_environment(**extra) -> dict:
+    """The environment this process started with (`os.environ`), plus `extra`: what the runs
+    and Snakemake are started with. Not the process's current one: initialising MPI (a figure
+    script does, building its problem) sets PMIX_* and OMPI_MCA_ess there, and an mpirun that
+    inherits them exits with status 1 at once, printing nothing."""
+    return dict(os.environ, **extra)
+
+
 def run_point(plan: Plan, name: str, log: Path | None = None) -> int:
     """Run one point: resumed from its checkpoint when its folder holds one of the same scene
     (a killed job goes on where it stopped), else from the start in an emptied folder. Exit
@@ -180,13 +188,15 @@ def run_point(plan: Plan, name: str, log: Path | None = None) -> int:
         shutil.rmtree(folder)
     cmd = plan.command(name, restart=same)
     if log is None:
-        return subprocess.run(cmd).returncode
+        return subprocess.run(cmd, env=launch_environment()).returncode
     log.parent.mkdir(parents=True, exist_ok=True)
     with open(log, "a") as f:
         f.write(f"$ {shlex.join(cmd)}\n")
         f.flush()
-        return subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT,
-                              env=dict(os.environ, PYTHONUNBUFFERED="1")).returncode
+        status = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT,
+                                env=launch_environment(PYTHONUNBUFFERED="1")).returncode
+        f.write(f"[exit status {status}]\n")
+    return status
 
 
 def _last(series: dict, name: str) -> float:
@@ -235,4 +245,4 @@ def snakemake(plan: Plan, jobs: int = 1, extra=(), snakefile: Path = SNAKEFILE) 
            str(config), "--directory", str(plan.out), "--cores", str(jobs), "--rerun-incomplete",
            "--keep-going",
            "--quiet", "rules", "host", *extra]
-    return subprocess.run(cmd).returncode
+    return subprocess.run(cmd, env=launch_environment()).returncode

@@ -63,8 +63,7 @@ def main(argv=None) -> int:
         lines += [(claim, "not run", paper[claim]) for claim in ("direction", "ridges", "symmetry")]
         R.compare("fig2_3d (not run: the mesh and the numbers only)", lines, args.out)
         return 0
-    R.execute(plan, args.jobs)
-    run = plan.runs()["base"]
+    run = R.execute_one(plan, args.jobs)
     s, series = run.summary, run.series()
     v, uy_L, uy_R = s["velocity_um_per_s"], series["uy_L_um"][-1], series["uy_R_um"][-1]
     lines += [("direction", "+x" if v > 0 else "-x", paper["direction"], v > 0),

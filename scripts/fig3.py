@@ -24,8 +24,7 @@ def mechanism(figure: str, doc: str, argv=None) -> int:
     """Figs. 3 and 5 (the same panels and claims, the ridge order reversed)."""
     args = R.parser(figure, doc).parse_args(argv)
     plan = R.plan(args, figure)
-    R.execute(plan, args.jobs)
-    run = plan.runs()["base"]
+    run = R.execute_one(plan, args.jobs)
     F.mechanism_figure(run, args.out / f"{figure}.png")
     hist = F.smoothed_history(run)
     F.write_csv(args.out / f"{figure}.csv", hist)

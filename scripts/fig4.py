@@ -20,8 +20,7 @@ from fibrotaxis import reproduce as R
 def main(argv=None) -> int:
     args = R.parser("fig4", __doc__).parse_args(argv)
     plan = R.plan(args, "fig4_durotaxis")
-    R.execute(plan, args.jobs)
-    run = plan.runs()["base"]
+    run = R.execute_one(plan, args.jobs)
     F.durotaxis_figure(run, args.out / "fig4.png")
     hist = F.smoothed_history(run)
     F.write_csv(args.out / "fig4.csv", hist)

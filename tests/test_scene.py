@@ -177,3 +177,15 @@ def test_the_scene_docs_are_current():
     script = Path(__file__).resolve().parents[1] / "scripts" / "scene_docs.py"
     run = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
+
+
+def test_an_empty_droplet_path_refines_the_cap_alone():
+    """`droplet.path = []` takes back a scene's path (as the default does): no refined box of
+    the path, the cap's band only; a path of one number is refused."""
+    from fibrotaxis.meshing import mesh_spec
+    R = 1e-4
+    assert len(mesh_spec(scene.load("fig3"), R).regions) == 1
+    spec = mesh_spec(scene.load("fig3", {"droplet.path": []}), R)
+    assert spec.regions == () and len(spec.caps) == 1
+    with pytest.raises(SceneError, match="droplet.path.*a list of 0 or 2 numbers"):
+        scene.load("fig3", {"droplet.path": [1e-4]})

@@ -14,7 +14,8 @@ import tomli_w
 
 from fibrotaxis import scene as sc
 from fibrotaxis.scene import SceneError
-from fibrotaxis.sweep import SNAKEFILE, Plan, gather, holds_scene, point_name, run_point
+from fibrotaxis.sweep import (SNAKEFILE, Plan, gather, holds_scene, point_name, run_point,
+                              snakemake)
 
 WORKFLOW = SNAKEFILE.parent
 QUICK = ["numerics.eps=40e-6", "numerics.time_stepping=fixed", "numerics.dt=5e-3",
@@ -152,6 +153,33 @@ def test_snakemake_plans_every_point(tmp_path, profile):
     assert done.returncode == 0, done.stderr[-3000:]
     out = done.stdout + done.stderr
     assert "run          77" in out and "gather        1" in out, out[-2000:]
+
+
+def test_a_point_without_its_summary_runs_though_the_sweep_was_gathered(tmp_path):
+    """What a figure script leaves when its run died: sweep.csv gathered with the point not
+    run. The next Snakemake plans that point and the gathering again."""
+    plan = Plan("fig6b", tmp_path, grid={"fibers.k1": [1e3, 6e3]})
+    _stub_run(plan.folder("k1-1000"), "completed", 100.0)
+    gather(plan)
+    config = plan.write()
+    done = _snakemake("-n", "--directory", str(tmp_path), "--cores", "2", "--configfile",
+                      str(config), cwd=tmp_path)
+    assert done.returncode == 0, done.stderr[-3000:]
+    out = done.stdout + done.stderr
+    assert "run           1" in out and "gather        1" in out, out[-2000:]
+
+
+def test_a_two_rank_point_runs_under_a_process_that_initialised_mpi(tmp_path):
+    """As `fig2.py --run --ranks 2` starts it: MPI initialised in the process that starts
+    Snakemake (this one, as a figure script that built its problem). Its mpirun, inheriting
+    the variables MPI's initialisation sets, exited 1 at once and the point was "not run"."""
+    from mpi4py import MPI
+    assert MPI.Is_initialized()
+    plan = Plan("fig3", tmp_path, set=QUICK, t_end=0.005, ranks=2)
+    assert snakemake(plan, jobs=2) == 0
+    assert "[exit status 0]" in (tmp_path / "logs" / "base.log").read_text()
+    summary = json.loads((plan.folder("base") / "summary.json").read_text())
+    assert summary["status"] == "completed" and summary["t_end_s"] == pytest.approx(0.005)
 
 
 #: docs/figures.md's Fig. 2 on a SLURM cluster

@@ -326,7 +326,7 @@ def _droplet_thick(s: dict) -> None:
 
 def _droplet_path(s: dict) -> None:
     """The droplet's path is an x range inside the box."""
-    if "droplet" not in s or s["droplet"]["path"] is None:
+    if "droplet" not in s or not s["droplet"]["path"]:
         return
     a, b = s["droplet"]["path"]
     Lx = s["geometry"]["box"][0]
@@ -356,7 +356,7 @@ def _symmetric_mesh(s: dict) -> None:
     Lx, mid = geo["box"][0], geo["box"][0] / 2
     if "droplet" in s:
         d = s["droplet"]
-        a, b = d["path"] if d["path"] is not None else (mid, mid)
+        a, b = d["path"] or (mid, mid)
         if abs(d["x0"] - mid) > 1e-12 * Lx or abs(a + b - Lx) > 1e-12 * Lx:
             fail(f"'geometry.symmetric_mesh' = true needs the droplet (x0 = {d['x0']:g}) and "
                  f"its path centred at box[0]/2 = {mid:g}")

@@ -80,8 +80,9 @@ _CORE: dict[str, dict[str, Key]] = {
         "x0": Key(FLOAT, REQUIRED, None, "x of the cap's centre [m]"),
         "y0": Key(FLOAT, None, positive,
                   "a free droplet: height of its centre above the surface [m] (default: a cap)"),
-        "path": Key(list, None, each(non_negative, (2,)),
-                    "x range [m] the droplet may travel, refined (default: the cap itself)"),
+        "path": Key(list, None, each(non_negative, (0, 2)),
+                    "x range [m] the droplet may travel, refined (default, or []: the cap "
+                    "itself)"),
     },
     "interface": {
         "x0": Key(FLOAT, REQUIRED, positive, "initial position of the flat interface [m] (tube)"),
