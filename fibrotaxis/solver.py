@@ -303,7 +303,8 @@ def field_dofs(V) -> dict[str, np.ndarray]:
     """Owned local dof indices of each sub-space ("0", "1", ...) of a mixed space, or of the
     whole space ("y") when it is not mixed."""
     if not is_mixed(V):
-        return {"y": owned(V, np.arange(V.dofmap.index_map.size_local * V.dofmap.index_map_bs))}
+        return {"y": np.arange(V.dofmap.index_map.size_local * V.dofmap.index_map_bs,
+                               dtype=np.int32)}
     return {str(i): owned(V, V.sub(i).collapse()[1]) for i in range(V.num_sub_spaces)}
 
 

@@ -122,3 +122,21 @@ def test_the_half_domain_gives_the_whole_box_s_solution(run, tmp_path):
         assert float(whole[key]) == pytest.approx(float(half[key]), rel=1e-6), key
     assert float(whole["energy"]) == pytest.approx(2 * float(half["energy"]), rel=1e-8)
     assert summary["newton_iterations"] == run[1]["newton_iterations"]
+
+
+def test_the_initial_chemical_potential_solves_the_residuals_mu_equation(half):
+    """μ₀ from c₀ is the residual's own: its μ rows vanish at the initial state (to round-off),
+    on the wetted surface too. (It once carried a ∫_solid μ s term the residual does not have,
+    which left 1e-2 there.)"""
+    from dolfinx import fem
+    from dolfinx.fem import petsc as fp
+    from fibrotaxis import compat
+    from fibrotaxis.problem import set_initial_state
+    set_initial_state(half)
+    F = fem.form(half.residual, **compat.jit_kwargs(half.form_options))
+    b = fp.create_vector(F)
+    fp.assemble_vector(b, F)
+    fp.set_bc(b, half.bcs, compat.petsc_vec(half.y), -1.0)
+    mu = np.abs(b.array[half.fields.collapsed("mu")[1]])
+    c = np.abs(b.array[half.fields.collapsed("c")[1]])
+    assert mu.max() < 1e-10 * c.max() and c.max() > 1e-3

@@ -75,30 +75,40 @@ def hold(problem, state, rate=None) -> None:
         rate.x.scatter_forward()
 
 
-def pin_inside(problem, names, cell_tag, interface_tag):
-    """The fields `names` = 0 at the dofs of the cells of `cell_tag` off the interface (facets
-    of `interface_tag`): the fields do not live there."""
+def inside_dofs(problem, name, cell_tag, interface_tag):
+    """The dofs of field `name` on the cells of `cell_tag` off the interface (facets of
+    `interface_tag`): [in the mixed space, in the field's collapsed space], and that space."""
     mesh = problem.mesh
     tdim = mesh.topology.dim
     ct = problem.meshdata.cell_tags
-    cells = ct.indices[ct.values == cell_tag]
-    interface = _facets(problem, interface_tag)
     for dim in (tdim, tdim - 1):  # dolfinx 0.9 asks for entity-to-cell connectivity
         mesh.topology.create_connectivity(dim, tdim)
+    sub = problem.fields.sub(name)
+    Vs, _ = problem.fields.collapsed(name)
+    inside = fem.locate_dofs_topological((sub, Vs), tdim, ct.indices[ct.values == cell_tag])
+    on_surface = fem.locate_dofs_topological((sub, Vs), tdim - 1,
+                                             _facets(problem, interface_tag))
+    keep = ~np.isin(inside[1], on_surface[1])
+    return [inside[0][keep], inside[1][keep]], Vs
+
+
+def pin_inside(problem, names, cell_tag, interface_tag):
+    """The fields `names` = 0 at the dofs of the cells of `cell_tag` off the interface (facets
+    of `interface_tag`): the fields do not live there."""
     out = []
     for name in [n for n in names if n in problem.fields]:
-        sub = problem.fields.sub(name)
-        Vs, _ = sub.collapse()
-        inside = fem.locate_dofs_topological((sub, Vs), tdim, cells)
-        on_surface = fem.locate_dofs_topological((sub, Vs), tdim - 1, interface)
-        keep = ~np.isin(inside[1], on_surface[1])
-        out.append(fem.dirichletbc(fem.Function(Vs), [inside[0][keep], inside[1][keep]], sub))
+        dofs, Vs = inside_dofs(problem, name, cell_tag, interface_tag)
+        out.append(fem.dirichletbc(fem.Function(Vs), dofs, problem.fields.sub(name)))
     return out
+
+
+#: the fields of the fluid alone, 0 inside the solid (`pin_fluid_fields_in_the_solid`)
+FLUID_ONLY = ("p", "c", "mu")
 
 
 def pin_fluid_fields_in_the_solid(problem, interface_tag):
     """p, c, μ = 0 inside the solid: they live on the fluid and its boundary."""
-    return pin_inside(problem, ("p", "c", "mu"), T.SOLID, interface_tag)
+    return pin_inside(problem, FLUID_ONLY, T.SOLID, interface_tag)
 
 
 def pressure_gauge(problem):

@@ -66,8 +66,18 @@ def chemical_potential_of(problem, c0) -> fem.Function:
     F = phasefield.chemical_potential(c0, mu, s, ale, problem.k.phase.Cn, ctx.dx_fluid)
     if scene.uses("wetting"):
         F += wetting.wall_term(ctx, c0, s, ale, scene["wetting"]["form"])
-    if scene.uses("solid"):   # μ has no equation inside the solid: give it one (μ = 0 there)
-        F += mu * s * problem.dx(T.SOLID)
-    solve = fem.petsc.LinearProblem(ufl.lhs(F), ufl.rhs(F), petsc_options=dict(LU_OPTIONS),
+    bcs = []
+    if scene.uses("solid"):
+        # μ = 0 inside the solid, off its surface, as the residual holds it (boundary.py): the
+        # surface's μ then solves the residual's own equation there (with a term ∫_solid μ s
+        # instead, the surface's μ was pulled to 0, and the first steps relaxed it in a layer
+        # on the wetted surface that needed Δt ~ 1 µs in 3D)
+        interface = T.FLAG if scene["geometry"]["kind"] == "turek_hron" else T.SURFACE
+        dofs, _ = boundary.inside_dofs(problem, "mu", T.SOLID, interface)
+        bcs.append(fem.dirichletbc(fem.Function(Vm), dofs[1]))
+        # zero, but it puts the solid's rows in the matrix, where the condition sets its 1
+        F += fem.Constant(problem.mesh, 0.0) * mu * s * problem.dx(T.SOLID)
+    solve = fem.petsc.LinearProblem(ufl.lhs(F), ufl.rhs(F), bcs=bcs,
+                                    petsc_options=dict(LU_OPTIONS),
                                     **compat.jit_kwargs(problem.form_options))
     return solve.solve()
