@@ -102,13 +102,9 @@ def pin_inside(problem, names, cell_tag, interface_tag):
     return out
 
 
-#: the fields of the fluid alone, 0 inside the solid (`pin_fluid_fields_in_the_solid`)
-FLUID_ONLY = ("p", "c", "mu")
-
-
 def pin_fluid_fields_in_the_solid(problem, interface_tag):
     """p, c, μ = 0 inside the solid: they live on the fluid and its boundary."""
-    return pin_inside(problem, FLUID_ONLY, T.SOLID, interface_tag)
+    return pin_inside(problem, ("p", "c", "mu"), T.SOLID, interface_tag)
 
 
 def pressure_gauge(problem):

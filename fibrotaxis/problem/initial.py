@@ -69,9 +69,8 @@ def chemical_potential_of(problem, c0) -> fem.Function:
     bcs = []
     if scene.uses("solid"):
         # μ = 0 inside the solid, off its surface, as the residual holds it (boundary.py): the
-        # surface's μ then solves the residual's own equation there (with a term ∫_solid μ s
-        # instead, the surface's μ was pulled to 0, and the first steps relaxed it in a layer
-        # on the wetted surface that needed Δt ~ 1 µs in 3D)
+        # surface's μ then solves the residual's own equation there (a term ∫_solid μ s
+        # instead pulled it towards 0, leaving 1e-2 in the residual's μ rows)
         interface = T.FLAG if scene["geometry"]["kind"] == "turek_hron" else T.SURFACE
         dofs, _ = boundary.inside_dofs(problem, "mu", T.SOLID, interface)
         bcs.append(fem.dirichletbc(fem.Function(Vm), dofs[1]))
