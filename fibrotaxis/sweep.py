@@ -169,12 +169,21 @@ def _toml_value(value) -> str:
     return tomli_w.dumps({"v": value})[4:].strip()
 
 
+#: what an MPI initialisation (an Open MPI singleton: a figure script builds its problem)
+#: puts into the environment, which its subprocesses inherit; an mpirun started with it exits
+#: with status 1 at once, printing nothing. The user's own settings (other OMPI_MCA_*,
+#: OMPI_ALLOW_RUN_AS_ROOT*) are kept.
+_MPI_INITIALISED = re.compile(r"(PMIX_|PRTE_|OMPI_APP_CTX_|OMPI_COMM_WORLD_|OMPI_UNIVERSE_SIZE|"
+                              r"OMPI_MCA_(ess|pmix|orte_launch|orte_precondition_transports|"
+                              r"orte_ess_num_procs)$)")
+
+
 def launch_environment(**extra) -> dict:
-    """The environment this process started with (`os.environ`), plus `extra`: what the runs
-    and Snakemake are started with. Not the process's current one: initialising MPI (a figure
-    script does, building its problem) sets PMIX_* and OMPI_MCA_ess there, and an mpirun that
-    inherits them exits with status 1 at once, printing nothing."""
-    return dict(os.environ, **extra)
+    """The environment the runs and Snakemake are started with: this process's, without what
+    an MPI initialisation put there (in this process or in one it descends from, such as
+    pytest's workers), plus `extra`."""
+    env = {k: v for k, v in os.environ.items() if not _MPI_INITIALISED.match(k)}
+    return dict(env, **extra)
 
 
 def run_point(plan: Plan, name: str, log: Path | None = None) -> int:

@@ -172,7 +172,8 @@ def test_a_point_without_its_summary_runs_though_the_sweep_was_gathered(tmp_path
 def test_a_two_rank_point_runs_under_a_process_that_initialised_mpi(tmp_path):
     """As `fig2.py --run --ranks 2` starts it: MPI initialised in the process that starts
     Snakemake (this one, as a figure script that built its problem). Its mpirun, inheriting
-    the variables MPI's initialisation sets, exited 1 at once and the point was "not run"."""
+    the variables MPI's initialisation sets, exited 1 at once and the point was "not run".
+    (Under pytest -n 2 this worker inherits them from its controller at its start.)"""
     from mpi4py import MPI
     assert MPI.Is_initialized()
     plan = Plan("fig3", tmp_path, set=QUICK, t_end=0.005, ranks=2)
