@@ -36,6 +36,12 @@ def half():
     return build(_tiny(**{"geometry.half_domain": True}))
 
 
+@pytest.fixture(scope="module")
+def unrelaxed():
+    """The half domain without the scene's initial relaxation of the phase field."""
+    return build(_tiny(**{"geometry.half_domain": True, "numerics.initial_relaxation": 0.0}))
+
+
 def test_the_half_domain_is_the_near_half_of_the_box(full, half):
     """Half the volume; the mid-plane z = box[2]/2 is the half domain's MIDPLANE boundary and
     an inner (untagged) plane of the whole box's mesh, with nodes on it in both."""
@@ -124,19 +130,58 @@ def test_the_half_domain_gives_the_whole_box_s_solution(run, tmp_path):
     assert summary["newton_iterations"] == run[1]["newton_iterations"]
 
 
-def test_the_initial_chemical_potential_solves_the_residuals_mu_equation(half):
-    """μ₀ from c₀ is the residual's own: its μ rows vanish at the initial state (to round-off),
-    on the wetted surface too. (It once carried a ∫_solid μ s term the residual does not have,
-    which left 1e-2 there.)"""
+def _initial_residual(problem):
+    """The residual's vector at the problem's initial state (at rest), conditions applied: its
+    c rows are then the phase field's diffusion ∫ (1/Pe) ∇μ·∇r alone."""
     from dolfinx import fem
     from dolfinx.fem import petsc as fp
     from fibrotaxis import compat
     from fibrotaxis.problem import set_initial_state
-    set_initial_state(half)
-    F = fem.form(half.residual, **compat.jit_kwargs(half.form_options))
+    set_initial_state(problem)
+    F = fem.form(problem.residual, **compat.jit_kwargs(problem.form_options))
     b = fp.create_vector(F)
     fp.assemble_vector(b, F)
-    fp.set_bc(b, half.bcs, compat.petsc_vec(half.y), -1.0)
-    mu = np.abs(b.array[half.fields.collapsed("mu")[1]])
-    c = np.abs(b.array[half.fields.collapsed("c")[1]])
+    fp.set_bc(b, problem.bcs, compat.petsc_vec(problem.y), -1.0)
+    return b.array
+
+
+def test_the_initial_chemical_potential_solves_the_residuals_mu_equation(unrelaxed):
+    """μ₀ from c₀ is the residual's own: its μ rows vanish at the initial state (to round-off),
+    on the wetted surface too. (It once carried a ∫_solid μ s term the residual does not have,
+    which left 1e-2 there.)"""
+    r = _initial_residual(unrelaxed)
+    mu = np.abs(r[unrelaxed.fields.collapsed("mu")[1]])
+    c = np.abs(r[unrelaxed.fields.collapsed("c")[1]])
     assert mu.max() < 1e-10 * c.max() and c.max() > 1e-3
+
+
+def _initial_rates(problem):
+    """(largest |c row| of the initial residual, ∫_fluid c, ∫_fluid x c)."""
+    import ufl
+    from dolfinx import fem
+    r = _initial_residual(problem)
+    V, dofs = problem.fields.collapsed("c")
+    c = fem.Function(V)
+    c.x.array[:] = problem.ga.y_n.x.array[dofs]
+    fluid = problem.dx(T.FLUID)
+    moments = [fem.assemble_scalar(fem.form(q * fluid))
+               for q in (c, c * ufl.SpatialCoordinate(problem.mesh)[0])]
+    return np.abs(r[dofs]).max(), *moments
+
+
+def test_the_initial_relaxation_damps_the_fast_phase_field_modes_and_keeps_the_mass(unrelaxed, half):
+    """The interpolated profile's mesh-scale part relaxes in microseconds under the phase field
+    alone: on Fig. 2's coarse 3D mesh the first step's change of c went as Δt^0.6-0.9 and the
+    error control needed 1 µs steps (docs/results.md). `numerics.initial_relaxation` relaxes it
+    before the first step: the initial diffusion rate falls (12.7x here, 30x for Fig. 2's first
+    step), with the mass kept to round-off and the droplet where it was."""
+    assert half.scene["numerics"]["initial_relaxation"] == 1e-4   # the scene's
+    (rate0, mass0, moment0), (rate, mass, moment) = map(_initial_rates, (unrelaxed, half))
+    assert rate < rate0 / 5
+    assert mass == pytest.approx(mass0, rel=1e-12)
+    assert abs(moment / mass - moment0 / mass0) < 1e-4  # the centroid's x in R (5e-6)
+
+
+def test_an_initial_relaxation_needs_a_phase_field():
+    with pytest.raises(SceneError, match="'numerics.initial_relaxation' = 0.001 relaxes"):
+        scene.load("turek_hron_csm1", {"numerics.initial_relaxation": 1e-3})

@@ -84,6 +84,7 @@ def test_a_run_that_remeshes_keeps_mass_and_motion(tmp_path, monkeypatch):
     assert (tmp_path / "remeshed" / "fields-1.xdmf").exists()
 
 
+@pytest.mark.slow  # 4 min; the fixed-step remesh test above keeps remeshing in the default run
 def test_error_controlled_steps_go_on_after_a_remesh(tmp_path):
     """Adaptive steps (tolerance 1e-2) through remeshes: the carried state holds its Dirichlet
     conditions (c = 0 inside the solid), so the step after a remesh changes it by O(Δt) and the

@@ -75,16 +75,24 @@ def hold(problem, state, rate=None) -> None:
         rate.x.scatter_forward()
 
 
-def inside_dofs(problem, name, cell_tag, interface_tag):
+def fluid_solid_interface(problem) -> int:
+    """The facet tag of the fluid–solid interface of the problem's geometry: the layer's
+    surface, or the Turek–Hron flag's boundary."""
+    return T.FLAG if problem.scene["geometry"]["kind"] == "turek_hron" else T.SURFACE
+
+
+def inside_dofs(problem, name, cell_tag, interface_tag, fields=None):
     """The dofs of field `name` on the cells of `cell_tag` off the interface (facets of
-    `interface_tag`): [in the mixed space, in the field's collapsed space], and that space."""
+    `interface_tag`): [in the mixed space, in the field's collapsed space], and that space;
+    the space is the problem's, or `fields` (another `Fields` on the problem's mesh)."""
     mesh = problem.mesh
     tdim = mesh.topology.dim
     ct = problem.meshdata.cell_tags
     for dim in (tdim, tdim - 1):  # dolfinx 0.9 asks for entity-to-cell connectivity
         mesh.topology.create_connectivity(dim, tdim)
-    sub = problem.fields.sub(name)
-    Vs, _ = problem.fields.collapsed(name)
+    fields = fields or problem.fields
+    sub = fields.sub(name)
+    Vs, _ = fields.collapsed(name)
     inside = fem.locate_dofs_topological((sub, Vs), tdim, ct.indices[ct.values == cell_tag])
     on_surface = fem.locate_dofs_topological((sub, Vs), tdim - 1,
                                              _facets(problem, interface_tag))
@@ -102,9 +110,9 @@ def pin_inside(problem, names, cell_tag, interface_tag):
     return out
 
 
-def pin_fluid_fields_in_the_solid(problem, interface_tag):
+def pin_fluid_fields_in_the_solid(problem):
     """p, c, μ = 0 inside the solid: they live on the fluid and its boundary."""
-    return pin_inside(problem, ("p", "c", "mu"), T.SOLID, interface_tag)
+    return pin_inside(problem, ("p", "c", "mu"), T.SOLID, fluid_solid_interface(problem))
 
 
 def pressure_gauge(problem):
@@ -134,7 +142,7 @@ def layer(problem):
     for name in ("v", "u"):
         b += walls(problem, name, T.SOLID_BOTTOM, bc["bottom"] == "clamped",
                    (T.SOLID_LEFT, T.SOLID_RIGHT, T.SOLID_FRONT, T.SOLID_BACK), False)
-    return b + symmetry_plane(problem) + pin_fluid_fields_in_the_solid(problem, T.SURFACE)
+    return b + symmetry_plane(problem) + pin_fluid_fields_in_the_solid(problem)
 
 
 def symmetry_plane(problem):
@@ -179,7 +187,7 @@ def channel(problem):
         return b + [dirichlet(problem, "v", T.FLAG)]
     b += [dirichlet(problem, name, T.FLAG_ROOT) for name in ("v", "u")]
     b += [dirichlet(problem, "u", t) for t in (T.INLET, T.OUTLET, T.WALLS, T.CYLINDER)]
-    return b + pin_fluid_fields_in_the_solid(problem, T.FLAG)
+    return b + pin_fluid_fields_in_the_solid(problem)
 
 
 #: the boundary conditions of each geometry kind

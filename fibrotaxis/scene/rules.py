@@ -127,6 +127,9 @@ def _time_keys(s: dict) -> None:
                 _missing("numerics", key)
     elif "cahn_hilliard" in s["scene"]["physics"]:
         fail("'numerics.steady' = true: a scene with a phase field is solved in time only")
+    if s["numerics"]["initial_relaxation"] > 0 and "cahn_hilliard" not in s["scene"]["physics"]:
+        fail(f"'numerics.initial_relaxation' = {s['numerics']['initial_relaxation']:g} relaxes "
+             f"the phase field, and scene.physics has no 'cahn_hilliard' block (use 0)")
 
 
 _CHANNEL_KEYS = ("cylinder_centre", "cylinder_radius", "flag_size")

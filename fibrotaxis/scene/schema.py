@@ -121,6 +121,11 @@ _CORE: dict[str, dict[str, Key]] = {
                              "follow_interface: how far [in eps] the interface may move from "
                              "where the mesh was refined before a remesh (the fine band is "
                              "1.5 eps + this on either side of it)"),
+        "initial_relaxation": Key(FLOAT, 0.0, non_negative,
+                                  "with cahn_hilliard: the interpolated initial profile is "
+                                  "relaxed by the phase field alone (fluid and solid at rest) "
+                                  "for this long [s] before the first step, so that its "
+                                  "mesh-scale modes do not set the first steps (0: not relaxed)"),
         "steady": Key(bool, False, None,
                       "solve for the steady state (zero time derivatives, Newton with "
                       "continuation in the load) instead of time stepping"),
