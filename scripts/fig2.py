@@ -11,8 +11,9 @@ Newton tolerance, docs/numerics.md) unless --whole. Even the coarsest setting (e
 h = eps/2: 170k dofs on the half domain) takes 2.2 GB and 120 s per start-up step (4-5 Newton
 iterations) on one core, 65 s on two ranks (LU: 6.4 GB, 181 s; docs/results.md), and its
 contact lines pin; the smallest that moves is the medium mesh with the cap's band alone
-(--resolution medium --set 'droplet.path=[]': 363k dofs), whose start needs 1 us steps
-(--set numerics.dt=1e-6; docs/results.md, "Fig. 2 on two ranks here"). So the run is made only
+(--resolution medium --set 'droplet.path=[]': 363k dofs; its first steps take the scene's 100 us
+once the interpolated cap is relaxed, numerics.initial_relaxation: docs/results.md, "Fig. 2 on
+two ranks here"). So the run is made only
 with --run (a bigger machine, --ranks K, or a cluster: docs/figures.md, "Fig. 2 on a SLURM
 cluster"); it then reports the direction and the two ridges, and rerunning the same command
 resumes a run that was stopped. --quick: the coarsest setting, no run.
