@@ -33,11 +33,15 @@ def test_params_set_changes_the_numbers():
 
 def test_blocks_added_and_removed_from_the_command_line():
     """--with puts a block in the registry's order (its required key then asked for by name),
-    --without takes a block out with its sections; a block the scene lacks is named."""
+    --without takes a block out with its sections (the solid with the layer's thickness: the
+    droplet on a rigid floor); a block the scene lacks is named."""
     s = scene.load("fig3", ["surface_stress.gamma_sv=0.023"], add=["surface_stress"])
     assert s.physics[-1] == "surface_stress" and s["surface_stress"]["gamma_sv"] == 0.023
     iso = scene.load("fig3", remove=["fibers"])
     assert "fibers" not in iso.physics and "fibers" not in iso
+    rigid = scene.load("fig3", remove=["solid", "fibers", "mesh_motion"])
+    assert rigid.physics == ("navier_stokes", "cahn_hilliard", "wetting")
+    assert rigid["geometry"]["solid_thickness"] is None and "solid" not in rigid
     out = run("params", "fig3", "--with", "surface_stress")
     assert out.returncode == 2 and "missing key 'surface_stress.gamma_sv'" in out.stderr
     out = run("params", "fig3", "--without", "surface_stress")

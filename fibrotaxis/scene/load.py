@@ -77,7 +77,8 @@ def apply_overrides(data: dict, overrides: dict[str, Any] | list[str] | None) ->
 
 def edit_physics(data: dict, add=(), remove=()) -> dict:
     """A copy of the raw scene with the blocks `add` put into its `scene.physics` (in the
-    registry's order) and `remove` taken out, with the sections only the removed blocks had.
+    registry's order) and `remove` taken out, with the sections only the removed blocks had
+    (and the layer's thickness with the solid).
     Unknown names are kept for validation to report."""
     from fibrotaxis.blocks import BLOCKS
     from .schema import wanted_sections
@@ -96,4 +97,7 @@ def edit_physics(data: dict, add=(), remove=()) -> dict:
     dropped = {s for b in remove if b in BLOCKS for s in BLOCKS[b].sections}
     for section in dropped - wanted_sections(known, kind):
         data.pop(section, None)
+    if "solid" in remove and kind == "layer":
+        # the layer's thickness is its solid's: without it the droplet sits on a rigid floor
+        data.get("geometry", {}).pop("solid_thickness", None)
     return data
