@@ -100,13 +100,14 @@ def inside_dofs(problem, name, cell_tag, interface_tag, fields=None):
     return [inside[0][keep], inside[1][keep]], Vs
 
 
-def pin_inside(problem, names, cell_tag, interface_tag):
+def pin_inside(problem, names, cell_tag, interface_tag, fields=None):
     """The fields `names` = 0 at the dofs of the cells of `cell_tag` off the interface (facets
-    of `interface_tag`): the fields do not live there."""
+    of `interface_tag`): the fields do not live there. On the problem's space, or `fields`'."""
+    fields = fields or problem.fields
     out = []
-    for name in [n for n in names if n in problem.fields]:
-        dofs, Vs = inside_dofs(problem, name, cell_tag, interface_tag)
-        out.append(fem.dirichletbc(fem.Function(Vs), dofs, problem.fields.sub(name)))
+    for name in [n for n in names if n in fields]:
+        dofs, Vs = inside_dofs(problem, name, cell_tag, interface_tag, fields)
+        out.append(fem.dirichletbc(fem.Function(Vs), dofs, fields.sub(name)))
     return out
 
 

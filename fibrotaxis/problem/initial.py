@@ -135,10 +135,8 @@ def relaxed_phase_field(problem, c0, duration):
     F += _mu_equation(problem, Y.c, Y.mu, s)
     bcs = []
     if problem.scene.uses("solid"):
-        interface = boundary.fluid_solid_interface(problem)
-        for name in ("c", "mu"):
-            dofs, Vs = boundary.inside_dofs(problem, name, T.SOLID, interface, fields)
-            bcs.append(fem.dirichletbc(fem.Function(Vs), dofs, fields.sub(name)))
+        bcs = boundary.pin_inside(problem, ("c", "mu"), T.SOLID,
+                                  boundary.fluid_solid_interface(problem), fields)
         F += _solid_rows(problem, [Y.c * r, Y.mu * s])
     solver = NewtonSolver(F, y, bcs, fields={"c": owned(fields.W, c_dofs),
                                              "mu": owned(fields.W, mu_dofs)},
