@@ -15,10 +15,13 @@ contact lines pin; the smallest that moves is the medium mesh with the cap's ban
 once the interpolated cap is relaxed, numerics.initial_relaxation: docs/results.md, "Fig. 2 on
 two ranks here"). So the run is made only
 with --run (a bigger machine, --ranks K, or a cluster: docs/figures.md, "Fig. 2 on a SLURM
-cluster"); it then reports the direction and the two ridges, and rerunning the same command
-resumes a run that was stopped. --quick: the coarsest setting, no run.
+cluster"); it then reports the direction, the two ridges and the velocity against the 2D
+section at the same setting (Fig. 3's 2D layer with Fig. 2's parameters, run first: seconds to
+minutes), and rerunning the same command resumes a run that was stopped. --quick: the coarsest setting, no run.
 """
 
+import argparse
+import json
 import sys
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
@@ -28,6 +31,25 @@ from fibrotaxis import reproduce as R
 #: 2.20 GB without LU (2026-12-21), 6.36 GB with LU (2026-12-18)
 DOFS, GB, LU_GB = 169_920, 2.20, 6.36
 COARSEST_EPS = 80e-6
+#: what the 2D section takes of the 3D scene as run, over Fig. 3's 2D layer scene: the
+#: physics, the box's x-y section, the interface width, the mesh and the time stepping
+SECTION_KEYS = {"fluid": None, "solid": None, "fibers": None, "wetting": None, "droplet": None,
+                "geometry": ("solid_thickness",),
+                "numerics": ("eps", "M", "resolution", "dt", "time_tolerance")}
+
+
+def section_plan(args, scene):
+    """The 3D scene's mid-plane section as a 2D run (Fig. 3's scene with Fig. 2's keys), at the
+    same ε, mesh and time tolerance: the 2D velocity the 3D one is held against."""
+    sets = [f"geometry.box={json.dumps(list(scene['geometry']['box'][:2]))}"]
+    for section, keys in SECTION_KEYS.items():
+        for key, value in scene[section].items():
+            if value is not None and (keys is None or key in keys):
+                sets.append(f"{section}.{key}={json.dumps(value)}")
+    section = argparse.Namespace(**{**vars(args), "overrides": sets, "ranks": 1, "add": [],
+                                    "remove": [], "grid": [], "out": args.out / "section_2d",
+                                    "t_end": args.t_end or scene["numerics"]["t_end"]})
+    return R.plan(section, "fig3")
 
 
 def main(argv=None) -> int:
@@ -67,10 +89,15 @@ def main(argv=None) -> int:
         lines += [(claim, "not run", paper[claim]) for claim in ("direction", "ridges", "symmetry")]
         R.compare("fig2_3d (not run: the mesh and the numbers only)", lines, args.out)
         return 0
+    section = R.execute_one(section_plan(args, scene), args.jobs)   # seconds to minutes
     run = R.execute_one(plan, args.jobs)
     s, series = run.summary, run.series()
     v, uy_L, uy_R = s["velocity_um_per_s"], series["uy_L_um"][-1], series["uy_R_um"][-1]
+    v2 = section.summary["velocity_um_per_s"]
     lines += [("direction", "+x" if v > 0 else "-x", paper["direction"], v > 0),
+              ("v against the 2D section (same eps, h)",
+               f"{v:.3g} um/s, 2D {v2:.3g} um/s ({R.ratio_percent(v, v2):+.0f} %)",
+               "(the paper gives no number)"),
               ("u_y(L) / u_y(R) at the end", f"{uy_L / uy_R:.3g}", paper["ridges"], uy_L > uy_R),
               ("symmetry about the mid-plane", "half domain" if not args.whole else
                "mirrored mesh", paper["symmetry"])]

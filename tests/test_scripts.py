@@ -90,3 +90,27 @@ def test_compare_runs_finds_a_changed_number(tmp_path):
     done = subprocess.run([sys.executable, str(SCRIPTS / "compare_runs.py"), str(RUNS),
                            str(changed)], capture_output=True, text=True, timeout=60)
     assert done.returncode == 1 and "row 2.x_c_um" in done.stdout, done.stdout
+
+
+def test_fig2s_2d_section_is_the_3d_scene_on_a_2d_layer():
+    """`fig2.py --run` holds the 3D velocity against this 2D run: Fig. 2's physics (a user's
+    --set included), its box's x-y section, ε, mesh and time stepping on Fig. 3's layer (the
+    section of docs/results.md, "Fig. 2 on two ranks here")."""
+    sys.path.insert(0, str(SCRIPTS))
+    import fig2
+    from fibrotaxis import reproduce as R
+    args = R.parser("fig2", "", follow=False).parse_args(
+        ["--eps", "80e-6", "--resolution", "medium", "--set", "droplet.path=[]",
+         "--set", "solid.E=7e3", "--out", "unused"])
+    args.overrides = ["geometry.half_domain=true"] + args.overrides
+    three = R.plan(args, "fig2_3d").scenes["base"]
+    section = fig2.section_plan(args, three)
+    two = section.scenes["base"]
+    assert two["geometry"]["box"] == [1000e-6, 400e-6] and not two["geometry"]["half_domain"]
+    for name in ("fluid", "solid", "fibers", "wetting", "droplet"):
+        assert two[name] == three[name], name
+    assert two["solid"]["E"] == 7e3 and two["wetting"]["theta_deg"] == 120.0
+    assert two["fibers"]["k1"] == 40e3 and two["droplet"]["path"] == []
+    for key in ("eps", "M", "resolution", "dt", "time_tolerance"):
+        assert two["numerics"][key] == three["numerics"][key], key
+    assert two["numerics"]["linear_solver"] == "lu" and section.t_end == 1.38
