@@ -13,7 +13,7 @@ from fibrotaxis.blocks import wetting
 from fibrotaxis.forms import phasefield
 from fibrotaxis.forms.kinematics import ALEMap
 from fibrotaxis.meshes import tags as T
-from fibrotaxis.solver import LU_OPTIONS, NewtonSolver, owned
+from fibrotaxis.solver import LU_OPTIONS, NewtonOptions, NewtonSolver, owned
 
 from . import boundary
 from .spaces import Fields
@@ -138,8 +138,10 @@ def relaxed_phase_field(problem, c0, duration):
         bcs = boundary.pin_inside(problem, ("c", "mu"), T.SOLID,
                                   boundary.fluid_solid_interface(problem), fields)
         F += _solid_rows(problem, [Y.c * r, Y.mu * s])
+    # its own PETSc prefix: a user's -fibrotaxis_* options are for the coupled problem's solver
     solver = NewtonSolver(F, y, bcs, fields={"c": owned(fields.W, c_dofs),
                                              "mu": owned(fields.W, mu_dofs)},
+                          options=NewtonOptions(prefix="fibrotaxis_relaxation_"),
                           form_compiler=problem.form_options)
     for fraction in RELAXATION_STEPS:
         dtau.value = fraction * duration
