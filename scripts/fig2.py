@@ -13,11 +13,11 @@ iterations) on one core, 65 s on two ranks (LU: 6.4 GB, 181 s; docs/results.md),
 contact lines pin; the smallest that moves is the medium mesh with the cap's band alone
 (--resolution medium --set 'droplet.path=[]': 363k dofs; its first steps take the scene's 100 us
 once the interpolated cap is relaxed, numerics.initial_relaxation: docs/results.md, "Fig. 2 on
-two ranks here"). So the run is made only
-with --run (a bigger machine, --ranks K, or a cluster: docs/figures.md, "Fig. 2 on a SLURM
-cluster"); it then reports the direction, the two ridges and the velocity against the 2D
-section at the same setting (Fig. 3's 2D layer with Fig. 2's parameters, run first: seconds to
-minutes), and rerunning the same command resumes a run that was stopped. --quick: the coarsest setting, no run.
+two ranks here"). So the run is made only with --run (a bigger machine, --ranks K, or a
+cluster: docs/figures.md, "Fig. 2 on a SLURM cluster"); it then reports the direction, the two
+ridges and the velocity against the 2D section at the same setting (Fig. 3's 2D layer with
+Fig. 2's parameters, run first: seconds to minutes), and rerunning the same command resumes a
+run that was stopped. --quick: the coarsest setting, no run.
 """
 
 import argparse
