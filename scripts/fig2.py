@@ -98,7 +98,8 @@ def main(argv=None) -> int:
               ("v against the 2D section (same eps, h)",
                f"{v:.3g} um/s, 2D {v2:.3g} um/s ({R.ratio_percent(v, v2):+.0f} %)",
                "(the paper gives no number)"),
-              ("u_y(L) / u_y(R) at the end", f"{uy_L / uy_R:.3g}", paper["ridges"], uy_L > uy_R),
+              ("u_y(L), u_y(R) at the end", f"{uy_L:.3g}, {uy_R:.3g} um", paper["ridges"],
+               uy_L > uy_R),
               ("symmetry about the mid-plane", "half domain" if not args.whole else
                "mirrored mesh", paper["symmetry"])]
     R.compare(f"fig2_3d ({run.status}; t = {s['t_end_s']:.3g} s, {s['dofs']} dofs)", lines,
