@@ -21,6 +21,7 @@ import argparse
 import json
 import sys
 
+from . import dissolution
 from .scene import RESOLUTIONS, SceneError, builtin_names, load
 
 #: interface widths per mesh size at the contact lines below which they pin on a deformable wall
@@ -167,7 +168,8 @@ def cmd_run(args) -> int:
     out = args.out or f"results/{scene.name}"
     output.say(f"scene {scene.name}: physics {', '.join(scene.physics)}\n"
                + dimensionless(scene).describe())
-    for warning in (contact_line_warning(scene), stiff_fiber_warning(scene)):
+    for warning in (contact_line_warning(scene), stiff_fiber_warning(scene),
+                    dissolution.warning(scene)):
         if warning:
             output.say(warning)
     try:

@@ -65,9 +65,9 @@ def contact_points(outline: np.ndarray, surface: np.ndarray) -> tuple[float, flo
 
 
 def geometry_um(run: RunData) -> tuple[float, float]:
-    """The layer's thickness and the box length [µm]."""
+    """The layer's thickness (0 on a rigid wall) and the box length [µm]."""
     geo = run.scene["geometry"]
-    return geo["solid_thickness"] * 1e6, geo["box"][0] * 1e6
+    return geo.get("solid_thickness", 0.0) * 1e6, geo["box"][0] * 1e6
 
 
 def _at(sets, t):
@@ -189,7 +189,7 @@ def mechanism_figure(run: RunData, path: str | Path, magnify: float = MAGNIFY) -
     ax_b = fig.add_subplot(grid[1, :2])
     draw_state(ax_b, run, profiles[-1][0], title=f"(B) t = {profiles[-1][0]:.3g} s")
     surface = _at(profiles, t_a)[1]
-    if outlines:
+    if outlines and H > 0:     # the ridges' insets: a deformable layer only
         xl, xr = contact_points(_at(outlines, t_a)[1], surface)
         for k, (xc, side) in enumerate(((xl, "left"), (xr, "right"))):
             draw_ridge(fig.add_subplot(grid[0, 2 + k]), surface, xc, 2.5 * H, H, magnify,

@@ -16,7 +16,8 @@ from fibrotaxis.blocks import navier_stokes, surface_stress, wetting as wetting_
 from fibrotaxis.forms import phasefield, wetting
 from fibrotaxis.forms.kinematics import deformation_gradient
 
-__all__ = ["mass", "centroid", "energy", "energy_rates", "reaction", "point_value", "max_speed"]
+__all__ = ["mass", "liquid_volume", "centroid", "energy", "energy_rates", "reaction", "point_value",
+           "max_speed"]
 
 
 def mass(problem) -> float:
@@ -32,16 +33,24 @@ def mass_rate(problem) -> float:
                             ctx.dx_fluid)
 
 
+def liquid_volume(problem) -> float:
+    """The droplet's volume ∫ χ(c) dx, χ the liquid indicator (forms.phasefield.liquid_indicator:
+    the region c > 1/2). Unlike the mass it is not conserved: a Cahn–Hilliard droplet gives up
+    liquid to the gas until its Gibbs–Thomson shift is balanced (fibrotaxis.dissolution)."""
+    ctx = problem.state_context()
+    return problem.integral(phasefield.liquid_indicator(ctx.Y.c) * ctx.ale.weight, ctx.dx_fluid)
+
+
 def centroid(problem) -> np.ndarray:
-    """Centroid of the liquid, ∫ x χ(c) dx / ∫ χ(c) dx with χ the liquid indicator
-    (forms.phasefield.liquid_indicator: not c itself, whose part dissolved in the gas would
-    drag the centroid toward the box centre), x = X + u the deformed position."""
+    """Centroid of the liquid, ∫ x χ(c) dx / ∫ χ(c) dx with χ the liquid indicator (not c
+    itself, whose part dissolved in the gas would drag the centroid toward the box centre),
+    x = X + u the deformed position."""
     ctx = problem.state_context()
     chi = phasefield.liquid_indicator(ctx.Y.c) * ctx.ale.weight
     x = ufl.SpatialCoordinate(problem.mesh)
     if ctx.deformable:
         x = x + ctx.Y.u
-    volume = problem.integral(chi, ctx.dx_fluid)
+    volume = liquid_volume(problem)
     return np.array([problem.integral(x[i] * chi, ctx.dx_fluid) / volume
                      for i in range(problem.mesh.geometry.dim)])
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import datetime
 import json
+import math
 import os
 import platform
 import subprocess
@@ -175,7 +176,8 @@ class TimeSeriesWriter:
 
     def write(self, row: dict) -> None:
         if self.file is not None:
-            self.writer.writerow([f"{row[name]:.10g}" for name in self.columns])
+            # a checkpoint's rows may predate a column: NaN there
+            self.writer.writerow([f"{row.get(name, math.nan):.10g}" for name in self.columns])
             self.file.flush()
 
     def close(self) -> None:

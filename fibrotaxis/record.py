@@ -17,8 +17,8 @@ __all__ = ["DropletRecorder", "ChannelRecorder", "DROPLET_COLUMNS", "CHANNEL_COL
 
 #: the columns of a droplet scene's timeseries.csv (docs/outputs.md)
 DROPLET_COLUMNS = ["t_s", "x_c_um", "v_um_per_s", "alpha_L_deg", "alpha_R_deg", "uy_L_um",
-                   "uy_R_um", "energy", "dissipation_per_s", "wall_source_per_s", "dt_s",
-                   "newton_its", "wall_s", "err_est", "rejected"]
+                   "uy_R_um", "liquid_volume_rel", "energy", "dissipation_per_s",
+                   "wall_source_per_s", "dt_s", "newton_its", "wall_s", "err_est", "rejected"]
 #: the columns of the Turek–Hron channel's timeseries.csv
 CHANNEL_COLUMNS = ["t_s", "load", "ux_A_m", "uy_A_m", "drag_N_per_m", "lift_N_per_m", "dt_s",
                    "newton_its", "wall_s", "err_est", "rejected"]
@@ -94,6 +94,7 @@ class DropletRecorder(_Recorder):
         super().__init__(problem)
         self.L_um = self.d.length * 1e6
         self.mass0 = O.mass(problem)
+        self.volume0 = O.liquid_volume(problem)
         self.x0_um = O.centroid(problem)[0] * self.L_um
         self.energy0 = O.energy(problem)["total"]
         self.energy_prev, self.energy_rise = self.energy0, 0.0
@@ -105,6 +106,11 @@ class DropletRecorder(_Recorder):
         self.contact_x = []          # reference x of the last contact lines found
         #: (t [s], E, D, S [per s]) at the initial state and after every step (energy budget)
         self.energy_law = [self._energy_law(problem.ga.t, self.energy0)]
+
+    def set_state(self, state: dict) -> None:
+        super().set_state(state)
+        if "volume0" not in state:   # a checkpoint older than the column: no V(0) to divide by
+            self.volume0 = NAN
 
     def _bind(self, problem) -> None:
         """What the recorder keeps of the problem's mesh."""
@@ -181,7 +187,8 @@ class DropletRecorder(_Recorder):
                "v_um_per_s": (x_um - prev["x_c_um"]) / (t_s - prev["t_s"]) if prev else 0.0,
                "alpha_L_deg": aL, "alpha_R_deg": aR,
                "uy_L_um": triple[2] * self.L_um if triple else NAN,
-               "uy_R_um": triple[3] * self.L_um if triple else NAN}
+               "uy_R_um": triple[3] * self.L_um if triple else NAN,
+               "liquid_volume_rel": O.liquid_volume(p) / self.volume0}
         row.update(zip(("energy", "dissipation_per_s", "wall_source_per_s"), self.energy_law[-1][1:]))
         return self._append(row, result, step)
 
@@ -194,6 +201,8 @@ class DropletRecorder(_Recorder):
         return {"velocity_um_per_s": self.velocity(),
                 "travel_um": self.rows[-1]["x_c_um"] - self.x0_um if self.rows else 0.0,
                 "mass_drift_rel": abs(O.mass(self.problem) - self.mass0) / abs(self.mass0),
+                # not conserved: the Cahn–Hilliard shrinkage (fibrotaxis.dissolution)
+                "liquid_volume_change_rel": O.liquid_volume(self.problem) / self.volume0 - 1,
                 "energy_increase_max": self.energy_rise,
                 "energy_remeshed_rel": self.energy_remeshed / abs(self.energy0),
                 "energy_budget": {k: v / abs(self.energy0) for k, v in

@@ -13,8 +13,12 @@ iterations) on one core, 65 s on two ranks (LU: 6.4 GB, 181 s; docs/results.md),
 contact lines pin; the smallest that moves is the medium mesh with the cap's band alone
 (--resolution medium --set 'droplet.path=[]': 363k dofs; its first steps take the scene's 100 us
 once the interpolated cap is relaxed, numerics.initial_relaxation: docs/results.md, "Fig. 2 on
-two ranks here"). So the run is made only with --run (a bigger machine, --ranks K, or a
-cluster: docs/figures.md, "Fig. 2 on a SLURM cluster"); it then reports the direction, the two
+two ranks here"). And at eps = 80 um the droplet dissolves (the Cahn-Hilliard shrinkage,
+fibrotaxis.dissolution: in this box it has no rest state above eps = 75 um; it loses 13 % of
+its volume at the paper's 20 um), receding on the right, where its ridge pins it least: it
+moves -x there, which is not fibrotaxis (docs/results.md). So the run is made only with --run
+(a bigger machine, --ranks K, or a cluster: docs/figures.md, "Fig. 2 on a SLURM cluster"); it
+then reports the direction, the two
 ridges and the velocity against the 2D section at the same setting (Fig. 3's 2D layer with
 Fig. 2's parameters, run first: seconds to minutes), and rerunning the same command resumes a
 run that was stopped. --quick: the coarsest setting, no run.
@@ -71,6 +75,10 @@ def main(argv=None) -> int:
     paper = R.PAPER["fig2_3d"]
     lines = [(name, f"{numbers[name]:.5g}", printed, R.printed_agrees(numbers[name], printed))
              for name, printed in paper["numbers"].items()]
+    from fibrotaxis import dissolution
+    rest, shrink = dissolution.shrinkage(scene), dissolution.warning(scene)
+    if shrink:   # a droplet that dissolves recedes where it is least pinned: no fibrotaxis
+        R.say(shrink)
     from fibrotaxis.problem import build
     problem = build(scene)
     mesh = problem.mesh
@@ -100,6 +108,9 @@ def main(argv=None) -> int:
                "(the paper gives no number)"),
               ("u_y(L), u_y(R) at the end", f"{uy_L:.3g}, {uy_R:.3g} um", paper["ridges"],
                uy_L > uy_R),
+              ("liquid volume at the end / at the start",
+               f"{series['liquid_volume_rel'][-1]:.3g}", "predicted at rest: " +
+               ("0 (it dissolves)" if rest.dissolves else f"{1 - rest.loss:.3g}")),
               ("symmetry about the mid-plane", "half domain" if not args.whole else
                "mirrored mesh", paper["symmetry"])]
     R.compare(f"fig2_3d ({run.status}; t = {s['t_end_s']:.3g} s, {s['dofs']} dofs)", lines,
