@@ -14,9 +14,9 @@ contact lines pin; the smallest that moves is the medium mesh with the cap's ban
 (--resolution medium --set 'droplet.path=[]': 363k dofs; its first steps take the scene's 100 us
 once the interpolated cap is relaxed, numerics.initial_relaxation: docs/results.md, "Fig. 2 on
 two ranks here"). And at eps = 80 um the droplet dissolves (the Cahn-Hilliard shrinkage,
-fibrotaxis.dissolution: in this box it has no rest state above eps = 75 um; it loses 13 % of
-its volume at the paper's 20 um), receding on the right, where its ridge pins it least: it
-moves -x there, which is not fibrotaxis (docs/results.md). So the run is made only with --run
+fibrotaxis.dissolution: in this box, to leading order in Cn, it has no rest state above
+eps = 75 um; it loses 13 % of its volume at the paper's 20 um), receding on the right, where
+its ridge pins it least: it moves -x there, which is not fibrotaxis (docs/results.md). So the run is made only with --run
 (a bigger machine, --ranks K, or a cluster: docs/figures.md, "Fig. 2 on a SLURM cluster"); it
 then reports the direction, the two
 ridges and the velocity against the 2D section at the same setting (Fig. 3's 2D layer with

@@ -52,3 +52,20 @@ def test_a_droplet_that_dissolves_is_warned_before_any_compute():
     assert "loses 28 % of its liquid volume" in at(**{"numerics.eps": 40e-6})
     assert dissolution.warning(scene.load("fig3")) is None                     # 4.5 %
     assert dissolution.warning(scene.load("turek_hron_fsi2")) is None          # no droplet
+
+
+@pytest.mark.slow
+def test_the_predicted_loss_holds_in_3d(tmp_path):
+    """A 3D cap (R = 60 µm, θ = 120°, ε = 20 µm: Cn = 1/3) on a rigid wall in a box 4 R × 2.67 R
+    × 4 R, half domain, coarse (116,568 dofs): measured (2026-12-21, 2 ranks, 19 min) a loss of
+    40.5 % at rest from 0.1 s against the 39.7 % predicted; asserted within 0.5 Cn as in 2D."""
+    s = scene.load("fig2_3d", {
+        "geometry.box": [240e-6, 160e-6, 240e-6], "geometry.half_domain": True,
+        "droplet.R": 60e-6, "droplet.x0": 120e-6, "droplet.path": [], "numerics.eps": 20e-6,
+        "numerics.resolution": "coarse", "numerics.time_tolerance": 1e-2,
+        "numerics.fieldsplit_schur": [["v", "p"], ["c", "mu"]]},
+        remove=["fibers", "solid", "mesh_motion"])
+    predicted = dissolution.shrinkage(s).loss
+    summary = run_scene(s, tmp_path, 0.12, progress=False)
+    measured = -summary["liquid_volume_change_rel"]
+    assert measured / predicted == pytest.approx(1.0, abs=0.5 / 3)
