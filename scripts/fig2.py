@@ -16,12 +16,12 @@ once the interpolated cap is relaxed, numerics.initial_relaxation: docs/results.
 two ranks here"). And at eps = 80 um the droplet dissolves (the Cahn-Hilliard shrinkage,
 fibrotaxis.dissolution: in this box, to leading order in Cn, it has no rest state above
 eps = 75 um; it loses 13 % of its volume at the paper's 20 um), receding on the right, where
-its ridge pins it least: it moves -x there, which is not fibrotaxis (docs/results.md). So the run is made only with --run
-(a bigger machine, --ranks K, or a cluster: docs/figures.md, "Fig. 2 on a SLURM cluster"); it
-then reports the direction, the two
-ridges and the velocity against the 2D section at the same setting (Fig. 3's 2D layer with
-Fig. 2's parameters, run first: seconds to minutes), and rerunning the same command resumes a
-run that was stopped. --quick: the coarsest setting, no run.
+its ridge pins it least: it moves -x there, which is not fibrotaxis (docs/results.md). So the
+run is made only with --run (a bigger machine, --ranks K, or a cluster: docs/figures.md,
+"Fig. 2 on a SLURM cluster"); it then reports the direction, the two ridges, the velocity
+against the 2D section at the same setting (Fig. 3's 2D layer with Fig. 2's parameters, run
+first: seconds to minutes) and the liquid volume kept, and rerunning the same command resumes
+a run that was stopped. --quick: the coarsest setting, no run.
 """
 
 import argparse
