@@ -63,8 +63,8 @@ def main():
     output.say(f"  {out / 'positions.csv'}\n  {out / 'profiles.png'}")
     lines = []
     for r in results:
-        for name, ours, paper in (("Ca_cl", r.Ca_cl, PAPER.get(r.Ca, (None, None))[0]),
-                                  ("Ca_tip", r.Ca_tip, PAPER.get(r.Ca, (None, None))[1])):
+        paper_cl, paper_tip = PAPER.get(r.Ca, (None, None))
+        for name, ours, paper in (("Ca_cl", r.Ca_cl, paper_cl), ("Ca_tip", r.Ca_tip, paper_tip)):
             judged = f"ours within {WITHIN:g} % of 1"
             lines.append((f"{name} / Ca at Ca = {r.Ca:g}", f"{ours / r.Ca:.4f}",
                           f"{paper / r.Ca:.4f}; {judged}" if paper else judged,
