@@ -135,11 +135,20 @@ class Plan:
         return {name: RunData(self.folder(name)) for name in self.points
                 if (self.folder(name) / "scene.toml").is_file()}
 
+    def end_time(self, name: str) -> float | None:
+        """The point's end time [s]: the plan's, else its scene's (None: run to steady)."""
+        numerics = self.scenes[name]["numerics"]
+        if self.t_end is not None:
+            return self.t_end
+        return None if numerics["steady"] else numerics["t_end"]
+
     def command(self, name: str, restart: bool) -> list[str]:
         exe = [sys.executable, "-m", "fibrotaxis.cli"]
         if self.ranks > 1:
             exe = shlex.split(self.launcher.format(n=self.ranks)) + exe
-        limits = ["--t-end", repr(self.t_end)] if self.t_end is not None else []
+        # always explicit: a restart otherwise goes to the end time its checkpoint was run to
+        end = self.end_time(name)
+        limits = ["--t-end", repr(end)] if end is not None else []
         if self.max_wall_s is not None:
             limits += ["--max-wall", repr(self.max_wall_s)]
         if restart:

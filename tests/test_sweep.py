@@ -92,6 +92,10 @@ def test_commands_fresh_resumed_and_on_several_ranks(tmp_path):
                                               "--t-end", "0.1"]
     limited = Plan.from_config(dict(plan.config(), max_wall_s=60.0))
     assert limited.command("k1-1000", restart=True)[-4:] == ["--t-end", "0.1", "--max-wall", "60.0"]
+    # without the plan's end time, the scene's: a restart would go to its checkpoint's
+    default = Plan("fig6b", tmp_path, set=["numerics.t_end=0.25"])
+    assert default.command("k1-1000", restart=True)[-2:] == ["--t-end", "0.25"]
+    assert "--t-end" not in Plan("turek_hron_cfd1", tmp_path).command("base", restart=True)
 
 
 def test_a_sweep_with_a_block_added_runs_it_in_every_point(tmp_path):
@@ -249,15 +253,21 @@ def test_the_fig2_cluster_command_plans_the_run_fig2_py_draws(tmp_path):
 def test_a_killed_point_resumes_and_a_changed_scene_starts_again(tmp_path):
     """A point's folder with a checkpoint of the same scene goes on from it; one of another
     scene is emptied and run from the start."""
-    plan = Plan("fig3", tmp_path, set=QUICK, t_end=0.01)
+    short = QUICK + ["numerics.t_end=0.02"]
+    plan = Plan("fig3", tmp_path, set=short, t_end=0.01)
     log = tmp_path / "log"
     assert run_point(plan, "base", log) == 0
     (plan.folder("base") / "summary.json").unlink()                  # as a kill leaves it
-    longer = Plan("fig3", tmp_path, set=QUICK, t_end=0.015)
+    longer = Plan("fig3", tmp_path, set=short, t_end=0.015)
     assert run_point(longer, "base", log) == 0
     text = log.read_text()
     assert "--restart" in text and "restarted from step" in text
-    assert json.loads((plan.folder("base") / "summary.json").read_text())["t_end_s"] == pytest.approx(0.015)
+    summary = lambda: json.loads((plan.folder("base") / "summary.json").read_text())  # noqa: E731
+    assert summary()["t_end_s"] == pytest.approx(0.015)
+    # a finished run asked for the scene's own end time goes on to it (from its checkpoint)
+    assert run_point(Plan("fig3", tmp_path, set=short), "base", log) == 0
+    assert log.read_text().count("restarted from step") == 2
+    assert summary()["t_end_s"] == pytest.approx(0.02)
     other = Plan("fig3", tmp_path, set=QUICK + ["solid.E=6e3"], t_end=0.005)
     (plan.folder("base") / "stale.txt").write_text("from the other scene")
     assert run_point(other, "base", log) == 0
