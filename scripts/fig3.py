@@ -40,17 +40,23 @@ def mechanism(figure: str, doc: str, argv=None) -> int:
     uy_L, uy_R = hist["uy_L_um"][-1], hist["uy_R_um"][-1]
     paper = R.PAPER[figure]
     # judged: the arrival within 25 % of the paper's "about 6 s"; "much more" as > 1.5x;
-    # energy "non-increasing" to 1e-5 of the initial energy per step (Newton tolerance)
+    # energy "non-increasing" to 1e-5 of the initial energy per step (Newton tolerance). The
+    # arrival and the angles' variation are stated for Fig. 3 only: Fig. 5 prints them unjudged
+    fig3 = R.PAPER["fig3"]
+    arrives, steady = abs(arrival / fig3["time_to_right_end_s"] - 1) < 0.25, \
+        spread < fig3["alpha_variation_percent"]
+
+    def stated(text, verdict):
+        return (text, verdict) if figure == "fig3" else (f"not stated (Fig. 3: {text})",)
+
     larger = uy_L / uy_R > 1.5 if figure == "fig3" else uy_R > uy_L
     lines = [("direction", "+x" if v > 0 else "-x", paper["direction"], v > 0),
              ("velocity over the last half [um/s]", f"{v:.4g}", ""),
              ("right contact line at the right end [s]", f"{arrival:.3g}",
-              f"about {R.PAPER['fig3']['time_to_right_end_s']:g} (Fig. 3; 25 %)",
-              abs(arrival / R.PAPER["fig3"]["time_to_right_end_s"] - 1) < 0.25),
+              *stated(f"about {fig3['time_to_right_end_s']:g}; 25 %", arrives)),
              ("u_y(L) / u_y(R) at the end", f"{uy_L / uy_R:.3g}", paper["ridges"], larger),
              ("apparent angles, max |a - mean| / mean, 2nd half [%]", f"{spread:.2g}",
-              f"< ~{R.PAPER['fig3']['alpha_variation_percent']:g} (Fig. 3)",
-              spread < R.PAPER["fig3"]["alpha_variation_percent"]),
+              *stated(f"< ~{fig3['alpha_variation_percent']:g}", steady)),
              ("largest energy rise per step (relative)", f"{s['energy_increase_max']:.2g}",
               "non-increasing (1e-5)", s["energy_increase_max"] < 1e-5)]
     R.compare(f"{figure} ({run.status}; t = {s['t_end_s']:.3g} s, {s['dofs']} dofs, "
