@@ -204,7 +204,10 @@ def _report(scene, summary: dict, out) -> int:
     """The closing lines of a run; exit status 0 when it completed."""
     from . import output
     output.say(f"scene {scene.name}: {summary['status']}; {summary['steps']} steps, "
-               f"{summary['newton_iterations']} Newton iterations, {summary['wall_s']:.0f} s wall, "
+               f"{summary['newton_iterations']} Newton iterations"
+               + (f" (+{summary['newton_iterations_rejected']} in attempts redone)"
+                  if summary.get("newton_iterations_rejected") else "")
+               + f", {summary['wall_s']:.0f} s wall, "
                f"{summary['dofs']} dofs")
     if "drag_N_per_m" in summary:
         tip, force = ([summary[k] for k in keys] for keys in

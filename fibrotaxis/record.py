@@ -18,10 +18,11 @@ __all__ = ["DropletRecorder", "ChannelRecorder", "DROPLET_COLUMNS", "CHANNEL_COL
 #: the columns of a droplet scene's timeseries.csv (docs/outputs.md)
 DROPLET_COLUMNS = ["t_s", "x_c_um", "v_um_per_s", "alpha_L_deg", "alpha_R_deg", "uy_L_um",
                    "uy_R_um", "liquid_volume_rel", "energy", "dissipation_per_s",
-                   "wall_source_per_s", "dt_s", "newton_its", "wall_s", "err_est", "rejected"]
+                   "wall_source_per_s", "dt_s", "newton_its", "wall_s", "err_est", "rejected",
+                   "newton_its_rejected"]
 #: the columns of the Turek–Hron channel's timeseries.csv
 CHANNEL_COLUMNS = ["t_s", "load", "ux_A_m", "uy_A_m", "drag_N_per_m", "lift_N_per_m", "dt_s",
-                   "newton_its", "wall_s", "err_est", "rejected"]
+                   "newton_its", "wall_s", "err_est", "rejected", "newton_its_rejected"]
 #: how the channel's forces are evaluated (written to summary.json)
 FORCE_METHOD = ("consistent reaction: minus the fluid momentum residual tested with the unit "
                 "vector at the velocity nodes of the cylinder and the flag interface (0 elsewhere)")
@@ -39,6 +40,8 @@ class _Recorder:
         self.rows: list[dict] = []
         self.t0_wall = time.perf_counter()
         self.steps = self.newton_iterations = self.rejected = 0
+        #: Newton iterations of the attempts redone (the cost the accepted ones do not show)
+        self.newton_iterations_rejected = 0
         self.time_errors = []        # accepted steps' err (relative to the tolerance)
 
     #: attributes that hold the problem or its mesh: rebuilt, not part of the state
@@ -65,10 +68,11 @@ class _Recorder:
     def _append(self, row: dict, result, step) -> dict:
         row.update(dt_s=step.dt * self.d.time, newton_its=result.iterations,
                    wall_s=self.wall(), err_est=step.error,
-                   rejected=step.rejections)
+                   rejected=step.rejections, newton_its_rejected=step.rejected_iterations)
         self.steps += 1
         self.newton_iterations += result.iterations
         self.rejected += step.rejections
+        self.newton_iterations_rejected += step.rejected_iterations
         self.time_errors.append(step.error)
         self.rows.append(row)
         return row

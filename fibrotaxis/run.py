@@ -301,6 +301,7 @@ def _execute(run, out: Path, progress: bool) -> dict:
         "steps": recorder.steps,
         "rejected_steps": recorder.rejected,
         "newton_iterations": recorder.newton_iterations,
+        "newton_iterations_rejected": recorder.newton_iterations_rejected,
         "wall_s": recorder.wall(),
         "t_end_s": problem.ga.t * dimless.time,
         **recorder.summary(),

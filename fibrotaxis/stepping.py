@@ -51,6 +51,8 @@ class Step:
     error: float        # err relative to the tolerance (nan at fixed steps)
     rejections: int     # attempts redone before it
     next_dt: float = math.nan   # the step the policy chose next (its state already updated)
+    #: Newton iterations spent in the attempts redone before it (the accepted one's aside)
+    rejected_iterations: int = 0
 
 
 @dataclass
@@ -185,7 +187,7 @@ def march(ga, solver, t_end: float, policy, on_step=None, set_time=None,
     report = MarchReport()
     h = policy.first() if dt_next is None else dt_next
     while ga.t < t_end * (1 - 1e-12):
-        rejections = 0
+        rejections = rejected_iterations = 0
         while True:
             h = min(h, t_end - ga.t)
             ga.set_dt(h)
@@ -208,6 +210,7 @@ def march(ga, solver, t_end: float, policy, on_step=None, set_time=None,
                 report.newton_failures += 1
                 h_next, why = policy.failed(h), result.reason
             rejections += 1
+            rejected_iterations += result.iterations
             report.rejected += 1
             if h_next < policy.dt_floor:
                 report.status = (f"stopped at t = {ga.t:.6g}: the step would fall below "
@@ -220,7 +223,7 @@ def march(ga, solver, t_end: float, policy, on_step=None, set_time=None,
         report.dts.append(h)
         h_next = policy.accepted(h, err, result.iterations)
         if on_step is not None:
-            rebuilt = on_step(result, Step(h, err, rejections, h_next))
+            rebuilt = on_step(result, Step(h, err, rejections, h_next, rejected_iterations))
             if rebuilt is not None:   # the model was rebuilt (e.g. on a new mesh): go on with it
                 ga, solver = rebuilt
         h = h_next

@@ -32,7 +32,8 @@ __all__ = ["Plan", "point_name", "run_point", "gather", "snakemake", "SweepBusy"
 
 #: the gathered per-run numbers (sweep.csv), after the swept keys
 COLUMNS = ["status", "velocity_um_per_s", "travel_um", "uy_L_um", "uy_R_um", "alpha_L_deg",
-           "alpha_R_deg", "zeta", "steps", "rejected_steps", "newton_iterations", "wall_s", "dofs",
+           "alpha_R_deg", "zeta", "steps", "rejected_steps", "newton_iterations",
+           "newton_iterations_rejected", "wall_s", "dofs",
            "t_end_s", "mass_drift_rel", "energy_increase_max", "min_det_F", "c_min", "c_max"]
 #: the columns that come from summary.json's `extremes`
 EXTREMES = ("min_det_F", "c_min", "c_max")

@@ -42,7 +42,8 @@ def test_outputs_follow_the_contract(fig3):
                  "final.png", "history.png", "droplet.png", "droplet.csv", "scene.toml", "run.json"):
         assert (out / name).stat().st_size > 0, name
     on_disk = json.loads((out / "summary.json").read_text())
-    for key in ("velocity_um_per_s", "travel_um", "steps", "newton_iterations", "wall_s",
+    for key in ("velocity_um_per_s", "travel_um", "steps", "newton_iterations",
+                "newton_iterations_rejected", "wall_s",
                 "t_end_s", "mass_drift_rel", "energy_increase_max", "dimensionless",
                 "parameters", "versions", "status"):
         assert key in on_disk, key

@@ -13,11 +13,11 @@ from fibrotaxis.stepping import Adaptive, FixedSteps, StepFailure, attempt, marc
 T = 10.0
 
 
-def _run(policy, solver=None):
+def _run(policy, solver=None, on_step=None):
     osc = V.Oscillator(0.01, 0.5)
     if solver is not None:
         osc.solver = solver(osc.solver)
-    report = march(osc.ga, osc.solver, T, policy)
+    report = march(osc.ga, osc.solver, T, policy, on_step)
     return osc, report, abs(osc.value(0) - osc.exact_x(T))
 
 
@@ -78,12 +78,18 @@ def test_the_step_grows_from_a_small_start():
                                     lambda: FixedSteps(0.02, start_fraction=1.0)],
                          ids=["adaptive", "fixed"])
 def test_a_forced_newton_failure_is_retried_from_the_restored_state(policy):
-    """The failed attempt is redone from t_n with half the step: one rejection, and the final
-    state equals the never-failed run's to within the time discretisation error (which both
+    """The failed attempt is redone from t_n with half the step: one rejection (its Newton
+    iterations counted with the step it preceded), and the final state equals the never-failed run's to within the time discretisation error (which both
     runs make: < 1e-2 here)."""
     smooth, _, err = _run(policy())
-    retried, report, err_retried = _run(policy(), FailingOnce)
+    steps = []
+    retried, report, err_retried = _run(policy(), FailingOnce,
+                                        lambda result, step: steps.append((result, step)))
     assert report.newton_failures == 1 and report.rejected >= 1
+    # the steps' count of the redone attempts' iterations closes the march's total
+    redone = sum(step.rejected_iterations for _, step in steps)
+    assert redone > 0
+    assert redone + sum(result.iterations for result, _ in steps) == report.newton_iterations
     assert report.status == "completed"
     difference = abs(retried.value(0) - smooth.value(0))
     assert 0.0 < difference < max(err, err_retried) * 2
