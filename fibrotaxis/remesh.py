@@ -84,7 +84,8 @@ class InterfaceFollower:
         # N ranks must not depend on how its mesh was partitioned
         points = points[np.lexsort(points.T[::-1])]
         spec = meshing.follow_spec(problem.scene, self.length_unit, points)
-        new = transfer(problem, build_mesh(spec, problem.mesh.comm))
+        relaxation = problem.scene["numerics"]["remesh_relaxation"] / problem.dimless.time
+        new = transfer(problem, build_mesh(spec, problem.mesh.comm), relaxation)
         self.events.append({"t": problem.ga.t, "moved_eps": moved,
                             "dofs_before": problem.dofs, "dofs_after": new.dofs})
         return new

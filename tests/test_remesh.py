@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from fibrotaxis import meshes, meshing, scene
+from fibrotaxis import meshes, meshing, problem as P, scene
 from fibrotaxis.geometry import Cap
 from fibrotaxis.parameters import dimensionless
 from fibrotaxis.remesh import InterfaceFollower, distance_to_refinement
 from fibrotaxis.run import run_scene
+from fibrotaxis.stepping import attempt, march
 from meshtools import edges_along
 
 #: coarse Fig. 3 (eps = 40 um, 14k dofs) at fixed 5 ms steps, the CI runs' settings
@@ -96,3 +97,39 @@ def test_error_controlled_steps_go_on_after_a_remesh(tmp_path):
     summary = run_scene(s, tmp_path, t_end_s=0.01, progress=False)
     assert summary["status"] == "completed" and len(summary["remeshes"]) >= 3
     assert summary["mass_drift_rel"] < 2e-8
+
+
+def _first_step_errors(relaxation: float) -> list[float]:
+    """Coarse Fig. 3 to 0.1 s (error-controlled), remeshed around its interface; the first
+    step's error estimate of c (relative to max |c|) at Δt = 2, 0.5 and 0.125 ms."""
+    s = scene.load("fig3", dict(CHEAP, **{"numerics.time_stepping": "adaptive",
+                                          "numerics.time_tolerance": 1e-2,
+                                          "numerics.dt": 25e-6,
+                                          "numerics.remesh_relaxation": relaxation}))
+    old = P.build(s)
+    P.set_initial_state(old)
+    T = old.dimless.time
+    march(old.ga, P.newton_solver(old), 0.1 / T, P.time_policy(old))
+    new = InterfaceFollower(old).remesh(old)
+    solver, errors = P.newton_solver(new), []
+    for dt in (2e-3, 5e-4, 1.25e-4):
+        new.ga.set_dt(dt / T)
+        new.set_time(new.ga.t + dt / T)
+        assert attempt(new.ga, solver).converged
+        error, size = new.ga.local_error()[0][new.fields.differential.index("c")]
+        errors.append(error / size)
+        new.ga.restore()
+    return errors
+
+
+def test_the_carried_phase_field_is_relaxed_so_the_first_step_error_shrinks_with_dt():
+    """Carried onto the new mesh, the profile is not that mesh's discrete equilibrium; its
+    mesh-scale part relaxes within any step, so without `remesh_relaxation` the first step's
+    error estimate of c hardly shrinks with Δt (measured: 0.021, 0.018, 0.015 at 2, 0.5 and
+    0.125 ms), and the controller shrank the step until it stopped seeing it (Fig. 3 at
+    ε = 40 µm, medium: from 5.4 to 0.17 in 23 rejected attempts). Relaxed for 100 µs first:
+    0.011, 0.0051, 0.0027."""
+    plain, relaxed = _first_step_errors(0.0), _first_step_errors(1e-4)
+    assert all(a / b < 1.3 for a, b in zip(plain, plain[1:]))
+    assert all(a / b > 1.5 for a, b in zip(relaxed, relaxed[1:]))
+    assert relaxed[-1] < 0.3 * plain[-1]

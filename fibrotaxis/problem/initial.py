@@ -59,12 +59,13 @@ def set_initial_state(problem, distance=None) -> None:
     ga.reset_tracked()
 
 
-def _mu_equation(problem, c, mu, s):
-    """The residual's μ equation on the mesh at rest: ∫ μ s − (3/2) Cn ∇c·∇s
-    − (24/Cn) c(1 − c)(1 − 2c) s dx on the fluid, with the scene's wall term."""
+def _mu_equation(problem, c, mu, s, ale=None):
+    """The residual's μ equation in the configuration `ale` (default: the mesh at rest):
+    ∫ μ s − (3/2) Cn ∇c·∇s − (24/Cn) c(1 − c)(1 − 2c) s dx on the fluid, with the scene's
+    wall term."""
     scene = problem.scene
     ctx = problem.state_context()
-    ale = _at_rest(problem)
+    ale = ale or _at_rest(problem)
     F = phasefield.chemical_potential(c, mu, s, ale, problem.k.phase.Cn, ctx.dx_fluid)
     if scene.uses("wetting"):
         F += wetting.wall_term(ctx, c, s, ale, scene["wetting"]["form"])
@@ -81,13 +82,13 @@ def _solid_rows(problem, products):
     return fem.Constant(problem.mesh, 0.0) * sum(products) * problem.dx(T.SOLID)
 
 
-def chemical_potential_of(problem, c0) -> fem.Function:
+def chemical_potential_of(problem, c0, ale=None) -> fem.Function:
     """μ consistent with c0 on the fluid: the L2 solution of the μ equation, static wall term
-    included, mesh at rest. The first Newton solve then starts from a balanced state instead of
+    included, in the configuration `ale` (default: the mesh at rest). The first Newton solve then starts from a balanced state instead of
     μ = 0, and takes a few iterations, not tens."""
     Vm, _ = problem.fields.collapsed("mu")
     mu, s = ufl.TrialFunction(Vm), ufl.TestFunction(Vm)
-    F = _mu_equation(problem, c0, mu, s)
+    F = _mu_equation(problem, c0, mu, s, ale)
     bcs = []
     if problem.scene.uses("solid"):
         # μ = 0 inside the solid, off its surface, as the residual holds it (boundary.py): the
@@ -109,9 +110,10 @@ def chemical_potential_of(problem, c0) -> fem.Function:
 RELAXATION_STEPS = (0.01, 0.09, 0.9)
 
 
-def relaxed_phase_field(problem, c0, duration):
+def relaxed_phase_field(problem, c0, duration, ale=None):
     """(c, μ) after the Cahn–Hilliard equation alone over `duration` (dimensionless), from c0,
-    fluid and mesh at rest, by the backward Euler steps `RELAXATION_STEPS`:
+    the fluid at rest and the mesh held in the configuration `ale` (default: the reference
+    one; after a remesh the deformed one), by the backward Euler steps `RELAXATION_STEPS`:
 
         ∫ (c − c_old)/Δτ r + (1/Pe) ∇μ·∇r dx = 0,   the μ equation (`_mu_equation`)
 
@@ -126,13 +128,13 @@ def relaxed_phase_field(problem, c0, duration):
     c_old = fem.Function(Vc)
     c_old.interpolate(c0)
     y.x.array[c_dofs] = c_old.x.array
-    y.x.array[mu_dofs] = chemical_potential_of(problem, c0).x.array
+    y.x.array[mu_dofs] = chemical_potential_of(problem, c0, ale).x.array
     dtau = fem.Constant(problem.mesh, 1.0)
-    ale = _at_rest(problem)
+    ale = ale or _at_rest(problem)
     rest = ufl.as_vector([0.0] * problem.mesh.geometry.dim)
     F = phasefield.phase_transport(Y.c, (Y.c - c_old) / dtau, Y.mu, rest, r, ale,
                                    problem.k.phase.Pe, problem.dx(T.FLUID))
-    F += _mu_equation(problem, Y.c, Y.mu, s)
+    F += _mu_equation(problem, Y.c, Y.mu, s, ale)
     bcs = []
     if problem.scene.uses("solid"):
         bcs = boundary.pin_inside(problem, ("c", "mu"), T.SOLID,
@@ -147,7 +149,7 @@ def relaxed_phase_field(problem, c0, duration):
         dtau.value = fraction * duration
         result = solver.solve()
         if not result.converged:
-            raise RuntimeError(f"the initial relaxation of the phase field failed at Δτ = "
+            raise RuntimeError(f"the relaxation of the phase field failed at Δτ = "
                                f"{fraction * duration:.3g} ({result.reason})")
         c_old.x.array[:] = y.x.array[c_dofs]
     c, mu = fem.Function(c0.function_space), fem.Function(problem.fields.collapsed("mu")[0])

@@ -9,11 +9,13 @@ from dolfinx import fem
 from mpi4py import MPI
 
 from fibrotaxis import compat, observables as O
+from fibrotaxis.forms.kinematics import ALEMap
 
 from .boundary import hold
+from .initial import relaxed_phase_field
 from .problem import Problem
 
-__all__ = ["transfer", "interpolate_across", "restore_mass"]
+__all__ = ["transfer", "interpolate_across", "relax_carried_phase_field", "restore_mass"]
 
 
 def interpolate_across(target: fem.Function, source: fem.Function) -> None:
@@ -73,13 +75,14 @@ def _profile_carry(c_new: fem.Function, c_old: fem.Function) -> None:
     c_new.x.array[inside] = (1 + np.tanh(psi_new.x.array[inside])) / 2
 
 
-def transfer(problem: Problem, meshdata) -> Problem:
+def transfer(problem: Problem, meshdata, relaxation: float = 0.0) -> Problem:
     """The problem's scene on `meshdata`, at the problem's time and state (y_n, ẏ_n, the step
     history of the error estimate, the step size). On the same mesh everything is copied,
     the tracked quantities too, and the continuation is bitwise the same as without a transfer.
-    On another mesh the fields are interpolated, the phase field's mass is restored exactly
-    (`restore_mass`), and the tracked quantities (J c) are re-evaluated from the state, their
-    rates by the chain rule."""
+    On another mesh the fields are interpolated, the phase field relaxed on the new mesh for
+    `relaxation` (dimensionless time; `relax_carried_phase_field`), its mass restored exactly
+    (`restore_mass`), and the tracked quantities (J c) re-evaluated from the state, their rates
+    by the chain rule."""
     new = Problem(problem.scene, meshdata, problem.dimless)
     ga, old = new.ga, problem.ga
     same = meshdata.mesh is problem.mesh
@@ -91,12 +94,45 @@ def transfer(problem: Problem, meshdata) -> Problem:
         # first step would change it by O(1) whatever Δt, and the error-controlled steps
         # collapsed to dt_min (Fig. 3 at ε = 20 µm, fine, first remesh)
         hold(new, ga.y_n, ga.ydot_n)
-        if "c" in new.fields:
-            restore_mass(new, O.mass(problem))
         ga.history = [(_interpolated_state(new, problem, y), h) for y, h in old.history]
+        if "c" in new.fields:
+            if relaxation > 0:
+                relax_carried_phase_field(new, relaxation)
+            restore_mass(new, O.mass(problem))
         ga.restore()
         ga.reset_tracked(rates=True)
     return new
+
+
+def relax_carried_phase_field(problem: Problem, duration: float) -> None:
+    """(c, μ) of the carried y_n ← relaxed by the phase field alone over `duration`
+    (dimensionless) on the new mesh, in its deformed configuration, and the same change of c
+    added to the history states.
+
+    The carried profile is not the new mesh's discrete equilibrium, and its mesh-scale part
+    relaxes within any step longer than its time scale: the first step changes c by an amount
+    that does not shrink with Δt, and the error estimate (which sees it) stayed at ~1.1 tol
+    from Δt down to a tenth of the step before the remesh (Fig. 3, ε = 40 µm, medium, follow),
+    so that the controller shrank the step until it no longer saw it. Relaxed first, that
+    part is gone from the first step; added to the history too, it is a constant to the
+    estimate's extrapolation (its weights sum to one), not a jump."""
+    ga, fields = problem.ga, problem.fields
+    (Vc, c_dofs), (_, mu_dofs) = fields.collapsed("c"), fields.collapsed("mu")
+    c0 = fem.Function(Vc)
+    c0.x.array[:] = ga.y_n.x.array[c_dofs]
+    ale = None
+    if "u" in fields:   # the mesh where it is: its displacement, at rest
+        Vu, u_dofs = fields.collapsed("u")
+        u = fem.Function(Vu)
+        u.x.array[:] = ga.y_n.x.array[u_dofs]
+        ale = ALEMap.moving(u, fem.Function(Vu))
+    c, mu = relaxed_phase_field(problem, c0, duration, ale)
+    change = c.x.array - c0.x.array
+    ga.y_n.x.array[c_dofs] = c.x.array
+    ga.y_n.x.array[mu_dofs] = mu.x.array
+    for y, _ in ga.history:
+        y[c_dofs] += change
+    ga.y_n.x.scatter_forward()
 
 
 def restore_mass(problem: Problem, mass: float) -> None:

@@ -121,6 +121,11 @@ _CORE: dict[str, dict[str, Key]] = {
                              "follow_interface: how far [in eps] the interface may move from "
                              "where the mesh was refined before a remesh (the fine band is "
                              "1.5 eps + this on either side of it)"),
+        "remesh_relaxation": Key(FLOAT, 1e-4, non_negative,
+                                 "follow_interface: after each remesh the carried phase field "
+                                 "is relaxed by the phase field alone (fluid at rest, the mesh "
+                                 "as deformed) for this long [s], so that its mesh-scale modes "
+                                 "do not set the next steps (0: not relaxed)"),
         "initial_relaxation": Key(FLOAT, 0.0, non_negative,
                                   "with cahn_hilliard: the interpolated initial profile is "
                                   "relaxed by the phase field alone (fluid and solid at rest) "
