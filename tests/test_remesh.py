@@ -127,8 +127,8 @@ def test_the_carried_phase_field_is_relaxed_so_the_first_step_error_shrinks_with
     mesh-scale part relaxes within any step, so without `remesh_relaxation` the first step's
     error estimate of c hardly shrinks with Δt (measured: 0.021, 0.018, 0.015 at 2, 0.5 and
     0.125 ms), and the controller shrank the step until it stopped seeing it (Fig. 3 at
-    ε = 40 µm, medium: from 5.4 to 0.17 in 23 rejected attempts). Relaxed for 100 µs first:
-    0.011, 0.0051, 0.0027."""
+    ε = 40 µm, medium: from 59 to 0.8 ms in 25 redone attempts; docs/results.md, "The steps
+    after a remesh"). Relaxed for 100 µs first: 0.011, 0.0051, 0.0027."""
     plain, relaxed = _first_step_errors(0.0), _first_step_errors(1e-4)
     assert all(a / b < 1.3 for a, b in zip(plain, plain[1:]))
     assert all(a / b > 1.5 for a, b in zip(relaxed, relaxed[1:]))

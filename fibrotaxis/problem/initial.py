@@ -84,8 +84,8 @@ def _solid_rows(problem, products):
 
 def chemical_potential_of(problem, c0, ale=None) -> fem.Function:
     """μ consistent with c0 on the fluid: the L2 solution of the μ equation, static wall term
-    included, in the configuration `ale` (default: the mesh at rest). The first Newton solve then starts from a balanced state instead of
-    μ = 0, and takes a few iterations, not tens."""
+    included, in the configuration `ale` (default: the mesh at rest). The first Newton solve
+    then starts from a balanced state instead of μ = 0, and takes a few iterations, not tens."""
     Vm, _ = problem.fields.collapsed("mu")
     mu, s = ufl.TrialFunction(Vm), ufl.TestFunction(Vm)
     F = _mu_equation(problem, c0, mu, s, ale)

@@ -112,8 +112,8 @@ def relax_carried_phase_field(problem: Problem, duration: float) -> None:
     The carried profile is not the new mesh's discrete equilibrium, and its mesh-scale part
     relaxes within any step longer than its time scale: the first step changes c by an amount
     that does not shrink with Δt, and the error estimate (which sees it) stayed at ~1.1 tol
-    from Δt down to a tenth of the step before the remesh (Fig. 3, ε = 40 µm, medium, follow),
-    so that the controller shrank the step until it no longer saw it. Relaxed first, that
+    from the step before the remesh down to a fiftieth of it (Fig. 3, ε = 40 µm, medium,
+    follow), so that the controller shrank the step until it no longer saw it. Relaxed first, that
     part is gone from the first step; added to the history too, it is a constant to the
     estimate's extrapolation (its weights sum to one), not a jump."""
     ga, fields = problem.ga, problem.fields
