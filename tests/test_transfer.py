@@ -89,3 +89,24 @@ def test_another_mesh_interpolates_at_the_order_of_the_source_mesh():
     orders = {name: math.log2(errors[0][name] / errors[1][name]) for name in FIELDS}
     for name, expected in (("v", 3.0), ("p", 2.0), ("c", 2.0), ("mu", 2.0)):
         assert orders[name] == pytest.approx(expected, abs=0.3), orders
+
+
+def test_the_chemical_potential_solves_its_equation_and_leaves_no_petsc_options():
+    """μ of a given c (`chemical_potential_of`: at the start and at every remesh) solves its
+    linear equation to round-off, and the solve leaves PETSc's options database as it found it.
+    dolfinx's LinearProblem left three entries there per call, and a run remeshing a few
+    hundred times would fill the database (512 entries) and stop; the remesh tests that
+    remesh most hit it as soon as a remesh made two more such solves."""
+    from petsc4py import PETSc
+    from fibrotaxis.problem.initial import _mu_equation, chemical_potential_of
+    p = P.build(scene.load("fig3", {"numerics.eps": 40e-6}))
+    P.set_initial_state(p)
+    c0 = p.field("c")
+    before = len(PETSc.Options().getAll())
+    for _ in range(3):
+        mu = chemical_potential_of(p, c0)
+    assert len(PETSc.Options().getAll()) == before
+    s = ufl.TestFunction(mu.function_space)
+    residual = fem.petsc.assemble_vector(p.compile(_mu_equation(p, c0, mu, s)))
+    scale = fem.petsc.assemble_vector(p.compile(mu * s * p.dx))
+    assert residual.norm() < 1e-10 * scale.norm()

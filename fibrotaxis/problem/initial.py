@@ -13,7 +13,7 @@ from fibrotaxis.blocks import wetting
 from fibrotaxis.forms import phasefield
 from fibrotaxis.forms.kinematics import ALEMap
 from fibrotaxis.meshes import tags as T
-from fibrotaxis.solver import LU_OPTIONS, NewtonOptions, NewtonSolver, owned
+from fibrotaxis.solver import NewtonOptions, NewtonSolver, owned, solve_linear
 
 from . import boundary
 from .spaces import Fields
@@ -98,10 +98,9 @@ def chemical_potential_of(problem, c0, ale=None) -> fem.Function:
                                        boundary.fluid_solid_interface(problem))
         bcs.append(fem.dirichletbc(fem.Function(Vm), dofs[1]))
         F += _solid_rows(problem, [mu * s])
-    solve = fem.petsc.LinearProblem(ufl.lhs(F), ufl.rhs(F), bcs=bcs,
-                                    petsc_options=dict(LU_OPTIONS),
-                                    **compat.jit_kwargs(problem.form_options))
-    return solve.solve()
+    solution = fem.Function(Vm)
+    solve_linear(ufl.lhs(F), ufl.rhs(F), solution, bcs, problem.form_options)
+    return solution
 
 
 #: the backward Euler steps of the initial relaxation, as fractions of its duration: each
