@@ -25,7 +25,11 @@ The step is accepted when err ≤ tol, and the next one is chosen by a PI contro
 (Gustafsson 1991): Δt_{n+1} = Δt_n · s · (tol/err_n)^{0.7/q} (err_{n−1}/err_n)^{0.4/q}, the
 factor bounded to [1/5, 2], and to ≤ `slow_newton`/its after a solve of its ≥ `slow_newton`
 Newton iterations (no growth at `slow_newton`, a shrink beyond). A rejected step is redone
-from the restored state at t_n with Δt · max(1/5, s (tol/err)^{1/q}).
+from the restored state at t_n with Δt · max(1/5, s (tol/err)^{1/p}), p the order the error
+showed the last time two attempts of one step could be compared (a rejected one and the next,
+p = log(err₀/err₁)/log(Δt₀/Δt₁), within [`MIN_ORDER`, q]; q until then): in the coupled runs
+the estimate of c falls like Δt^1.2–1.4 where the tolerance limits the step, not like Δt³, and
+a redo sized for q was rejected again, 2–3 times in a row.
 
 Either way a failed Newton solve (or a converged one whose state a `guard` rejects) is redone
 from the restored state at t_n with half the step; the march stops with `StepFailure` (the
@@ -38,6 +42,10 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+
+#: the lowest error order a retry assumes (an estimate that hardly shrinks with Δt, as after a
+#: remesh, is cut by up to the shrink bound at once)
+MIN_ORDER = 0.5
 
 
 class StepFailure(RuntimeError):
@@ -118,6 +126,8 @@ class Adaptive:
                              f"{self.dt_max:g}")
         self.sizes = None
         self.err_prev = None
+        self.rejection = None   # (Δt, err) of the step's last rejected attempt
+        self.observed = None    # the order the error showed, as in the module doc
 
     def first(self) -> float:
         return self.dt0
@@ -131,7 +141,17 @@ class Adaptive:
                   if s > 0 and a is not None]
         return max(judged, default=0.0) / self.tol
 
+    def _observe(self, h, err) -> None:
+        """The order from the step's last rejected attempt and this one (at a shorter Δt)."""
+        if self.rejection is not None:
+            h0, err0 = self.rejection
+            if h < h0 and err > 0:
+                p = math.log(err0 / err) / math.log(h0 / h)
+                self.observed = min(max(p, MIN_ORDER), self.order)
+        self.rejection = None
+
     def accepted(self, h, err, newton_its) -> float:
+        self._observe(h, err)
         q = self.order
         e = max(err, 1e-10)
         factor = self.safety * e ** (-0.7 / q)
@@ -146,7 +166,10 @@ class Adaptive:
         return min(max(h * factor, self.dt_min), self.dt_max)
 
     def rejected(self, h, err) -> float:
-        return h * max(self.shrink, self.safety * err ** (-1.0 / self.order))
+        self._observe(h, err)
+        self.rejection = (h, err)
+        order = self.observed or self.order
+        return h * max(self.shrink, self.safety * err ** (-1.0 / order))
 
     def failed(self, h) -> float:
         return h / 2

@@ -127,3 +127,32 @@ def test_a_slow_newton_solve_caps_the_next_step(its, factor):
     policy = Adaptive(dt0=1e-3, tol=1e-2)
     policy.order = 3
     assert policy.accepted(1e-3, 1e-6, its) == pytest.approx(1e-3 * factor, rel=1e-12)
+
+
+def _attempts(order: float, learn: bool) -> list[int]:
+    """Attempts per step when the error estimate (in units of the tolerance) is C Δt^order,
+    C = 4 tripled every fifth step (an event the step must shrink for); `learn` False forgets
+    the observed order before each retry (the rule that assumed q = 3 throughout)."""
+    policy = Adaptive(dt0=1e-3, tol=1e-2)
+    policy.order = 3
+    h, attempts = 1.0, []
+    for k in range(30):
+        C, n = 4.0 * 3 ** (k // 5), 1
+        while (err := C * h**order) > 1:
+            if not learn:
+                policy.observed = None
+            h, n = policy.rejected(h, err), n + 1
+        attempts.append(n)
+        h = policy.accepted(h, err, 3)
+    return attempts
+
+
+def test_a_retry_uses_the_order_the_error_showed():
+    """With an error of order 1.3 (the coupled runs' estimate of c where the tolerance limits
+    the step), a redo sized for q = 3 is rejected again: 3 attempts at every event. Sized for
+    the order the first event's two rejections showed, every later event takes 2. With an
+    error of order 3 the rule changes nothing."""
+    assert _attempts(1.3, learn=False)[5::5] == [3] * 5
+    assert _attempts(1.3, learn=True)[5::5] == [2] * 5
+    assert _attempts(3.0, learn=True) == _attempts(3.0, learn=False)
+    assert sum(_attempts(3.0, learn=True)[5::5]) == 10
