@@ -597,4 +597,3 @@ def solve_linear(a, L, u, bcs=(), form_compiler=None) -> None:
         for obj in (ksp, A, b):
             obj.destroy()
     u.x.scatter_forward()
-

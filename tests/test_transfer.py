@@ -94,9 +94,8 @@ def test_another_mesh_interpolates_at_the_order_of_the_source_mesh():
 def test_the_chemical_potential_solves_its_equation_and_leaves_no_petsc_options():
     """μ of a given c (`chemical_potential_of`: at the start and at every remesh) solves its
     linear equation to round-off, and the solve leaves PETSc's options database as it found it.
-    dolfinx's LinearProblem left three entries there per call, and a run remeshing a few
-    hundred times would fill the database (512 entries) and stop; the remesh tests that
-    remesh most hit it as soon as a remesh made two more such solves."""
+    dolfinx's LinearProblem left three entries there per call, and a run remeshing some 170
+    times would have filled the database (512 entries) and stopped."""
     from petsc4py import PETSc
     from fibrotaxis.problem.initial import _mu_equation, chemical_potential_of
     p = P.build(scene.load("fig3", {"numerics.eps": 40e-6}))

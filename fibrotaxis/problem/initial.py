@@ -8,7 +8,6 @@ import numpy as np
 import ufl
 from dolfinx import fem
 
-from fibrotaxis import compat
 from fibrotaxis.blocks import wetting
 from fibrotaxis.forms import phasefield
 from fibrotaxis.forms.kinematics import ALEMap
