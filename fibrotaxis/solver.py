@@ -246,6 +246,9 @@ def split_block(pc, sets: dict, fields: dict[str, np.ndarray], name: str, groups
     return sub, own
 
 
+#: at most 2^-MAX_HALVINGS of a Newton step is taken by `NewtonSolver._limit_growth`
+MAX_HALVINGS = 8
+
 _REASONS = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if isinstance(v, int)}
 
 
@@ -261,6 +264,9 @@ class NewtonOptions:
     reuse_lu: int = 0
     #: the line search of a second try from the same start when a solve fails (None: none)
     fallback_linesearch: str | None = "bt"
+    #: a full Newton step that would raise ‖F‖ more than this many times is halved until it
+    #: does not (at most `MAX_HALVINGS` times; None: full steps always)
+    max_residual_growth: float | None = 10.0
     #: the blocks of PCFIELDSPLIT, where the PETSc options ask for it: lists of field names
     #: (None: one block per field)
     fieldsplit: list | None = None
@@ -366,6 +372,9 @@ class NewtonSolver:
         snes.setTolerances(max_it=self.options.max_it)
         with self._our_options():
             snes.setFromOptions()
+        if self.options.max_residual_growth:
+            self._trial, self._trial_F = self._x.duplicate(), self._b.duplicate()
+            snes.setLineSearchPreCheck(self._limit_growth)
         self.snes = snes
         index_map = u.function_space.dofmap.index_map
         self._first = index_map.local_range[0] * u.function_space.dofmap.index_map_bs
@@ -382,6 +391,7 @@ class NewtonSolver:
         self._factorised = False
         #: LU factorisations so far (one per Newton iteration unless `reuse_lu`)
         self.factorisations = 0
+        self.halvings = 0             # Newton steps halved by `_limit_growth`
         #: Krylov iterations so far, over every solve (1 per Newton iteration with LU)
         self.linear_iterations = 0
         self._r0: dict[str, float] = {}
@@ -496,6 +506,26 @@ class NewtonSolver:
             self.problem.J(x, P)
             self._factorised = True
             self.factorisations += 1
+
+    def _limit_growth(self, x, y) -> bool:
+        """The line search's pre-check: halve the Newton step y (x → x − y) while the residual
+        at its end is not finite or exceeds `max_residual_growth` times ‖F(x)‖. A full step
+        that overshoots into a stiff region (an exponential fiber energy stretched far past
+        the solution) is otherwise walked back at a constant rate of ‖F‖ per iteration,
+        ~e for an exponential (docs/numerics.md); ordinary steps, which may raise ‖F‖ a
+        few times on their way, are left alone. Costs one residual per iteration."""
+        f0 = self.snes.getFunction()[0].norm()
+        for halving in range(MAX_HALVINGS + 1):
+            x.copy(self._trial)
+            self._trial.axpy(-1.0, y)
+            self._residual(self.snes, self._trial, self._trial_F)
+            f = self._trial_F.norm()
+            if (np.isfinite(f) and f <= self.options.max_residual_growth * f0) \
+                    or halving == MAX_HALVINGS:
+                break
+            y.scale(0.5)
+        self.halvings += halving
+        return halving > 0
 
     def field_norms(self, vec) -> dict[str, float]:
         local = vec.array_r

@@ -50,7 +50,8 @@ def newton_options(scene, complements=None) -> NewtonOptions:
     numerics = scene["numerics"]
     options = NewtonOptions(rtol=numerics["newton_rtol"], atol=numerics["newton_atol"],
                             stol=numerics["newton_stol"], max_it=numerics["newton_max_it"],
-                            reuse_lu=numerics["newton_reuse_lu"])
+                            reuse_lu=numerics["newton_reuse_lu"],
+                            max_residual_growth=numerics["newton_max_growth"] or None)
     options.petsc["snes_linesearch_type"] = numerics["newton_linesearch"]
     if numerics["linear_solver"] == "fieldsplit":
         groups = numerics["fieldsplit"] or field_groups(scene.physics)

@@ -155,6 +155,9 @@ _CORE: dict[str, dict[str, Key]] = {
                                "Newton: 0 factorises the Jacobian at every iteration; N > 0 "
                                "reuses the last LU as GMRES preconditioner until a solve takes "
                                "more than N GMRES iterations"),
+        "newton_max_growth": Key(FLOAT, 10.0, non_negative,
+                                 "Newton: a full step that would raise the residual norm more "
+                                 "than this many times is halved until it does not (0: off)"),
         "newton_linesearch": Key(str, "basic", choice("basic", "bt"),
                                  "Newton: full steps (a failed solve is redone with "
                                  "backtracking), or backtracking throughout"),
