@@ -8,7 +8,8 @@ PETSc's block preconditioner ``fieldsplit`` over named groups of fields
 ``-<prefix>fieldsplit_<block>_*`` options). Backtracking throughout costs more where it is not
 needed: near a kink of the residual (the fibers' tension switch) the full step raises ‖F‖ at
 first and still converges, while ``bt`` cuts it to a tenth at every iteration, creeping for
-10–20 iterations where full steps take 3.
+10–20 iterations where full steps take 3. A full step that would raise ‖F‖ more than
+`NewtonOptions.max_residual_growth` times is halved first (`NewtonSolver._limit_growth`).
 Every PETSc option can be changed by prefix, e.g. ``-fibrotaxis_ksp_type gmres``, from the
 command line or ``PETSc.Options()``; options already set there take precedence over ours. Our
 defaults (`NewtonOptions.petsc`) enter the options database only while this solver reads it
