@@ -116,7 +116,8 @@ def main():
             f"{wall:7.3f} {parts['assembly']:9.3f} {parts['linear']:7.3f} "
             f"{parts['factorisation']:8.3f} {wall - parts['assembly'] - parts['linear']:7.3f} "
             f"{rss:12.2f} "
-            f"{velocity:9.3g}   (rejected {report.rejected}; the first step includes the JIT)")
+            f"{velocity:9.3g}   (rejected {report.rejected}; Newton steps halved by the step "
+            f"limit {solver.halvings}; the first step includes the JIT)")
 
 
 if __name__ == "__main__":
