@@ -267,7 +267,7 @@ class NewtonOptions:
     fallback_linesearch: str | None = "bt"
     #: a full Newton step that would raise ‖F‖ more than this many times is halved until it
     #: does not (at most `MAX_HALVINGS` times; None: full steps always)
-    max_residual_growth: float | None = 10.0
+    max_residual_growth: float | None = None
     #: the blocks of PCFIELDSPLIT, where the PETSc options ask for it: lists of field names
     #: (None: one block per field)
     fieldsplit: list | None = None

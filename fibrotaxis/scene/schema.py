@@ -155,7 +155,7 @@ _CORE: dict[str, dict[str, Key]] = {
                                "Newton: 0 factorises the Jacobian at every iteration; N > 0 "
                                "reuses the last LU as GMRES preconditioner until a solve takes "
                                "more than N GMRES iterations"),
-        "newton_max_growth": Key(FLOAT, 10.0, non_negative,
+        "newton_max_growth": Key(FLOAT, 0.0, non_negative,
                                  "Newton: a full step that would raise the residual norm more "
                                  "than this many times is halved until it does not (0: off)"),
         "newton_linesearch": Key(str, "basic", choice("basic", "bt"),
