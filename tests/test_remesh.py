@@ -105,7 +105,11 @@ def _first_step_errors(relaxation: float) -> list[float]:
     s = scene.load("fig3", dict(CHEAP, **{"numerics.time_stepping": "adaptive",
                                           "numerics.time_tolerance": 1e-2,
                                           "numerics.dt": 25e-6,
-                                          "numerics.remesh_relaxation": relaxation}))
+                                          "numerics.remesh_relaxation": relaxation,
+                                          # full Newton steps, as measured: with the step
+                                          # limit (Debian 13) the estimates were 0.028,
+                                          # 0.021, 0.016 (without: 0.020, 0.018, 0.015)
+                                          "numerics.newton_max_growth": 0.0}))
     old = P.build(s)
     P.set_initial_state(old)
     T = old.dimless.time
