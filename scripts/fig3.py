@@ -8,7 +8,7 @@ fig3.png as the paper's panels (A, B: the droplet at the first and last field ti
 ridges magnified 10x, C: u_y along the surface, D: v_d and the apparent angles' moving
 averages), writes fig3.csv (the time series drawn) and prints the text's claims against ours.
 At the defaults (the paper's eps = 20 um, fine mesh following the droplet, 6 s) the run takes
-about an hour with --ranks 2 on 2 cores (docs/results.md).
+1.1-1.4 h with --ranks 2 on 2 cores (docs/results.md).
 """
 
 import math
