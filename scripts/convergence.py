@@ -37,8 +37,10 @@ from fibrotaxis.record import mean_velocity
 from fibrotaxis.run import run_scene
 
 QUIET = ["outputs.fields=false", "outputs.pictures=false"]
-DEFAULTS = {"fig3": ["numerics.eps=40e-6"], "rigid_droplet": ["numerics.M=2e-9",
-                                                               "droplet.theta0_deg=90"]}
+#: fig3 on the fine band over the droplet's path, as docs/results.md's studies were run (--set
+#: numerics.follow_interface=true: the scene's default band)
+DEFAULTS = {"fig3": ["numerics.eps=40e-6", "numerics.follow_interface=false"],
+            "rigid_droplet": ["numerics.M=2e-9", "droplet.theta0_deg=90"]}
 
 
 def run(out: Path, scene: str, overrides: list[str], t_end: float) -> dict:

@@ -97,6 +97,7 @@ def main(argv=None) -> int:
              and (not args.only or any(k in o for k in args.only))]
     resolution, t_end = ("coarse", 0.005) if args.quick else (args.resolution, args.t_end)
     base = ["numerics.eps=40e-6", f"numerics.resolution={resolution}",
+            "numerics.follow_interface=false",          # the band the catalogue was run on
             "numerics.time_tolerance=3e-2", f"numerics.t_end={t_end!r}",
             "outputs.fields=false", "outputs.pictures=false"]
     # a case the scene's rules refuse is a result too: a limit named before any compute

@@ -1,5 +1,7 @@
 """Helpers shared by the serial and the 2-rank mesh tests."""
 
+import json
+
 import numpy as np
 from scipy.spatial import cKDTree
 import ufl
@@ -11,9 +13,16 @@ from fibrotaxis.meshes import tags as T
 from fibrotaxis.meshing import build_mesh
 from fibrotaxis.parameters import dimensionless
 
+#: the mesh the tests' references were measured on, the scenes' default before 2026-12-23: the
+#: coarse preset (h = eps/2) over the droplet's path. The figure scenes' defaults now resolve
+#: the contact lines (fine, following the droplet), at a cost fit for runs, not for CI
+COARSE = {"numerics.resolution": "coarse", "numerics.follow_interface": False}
+#: the same as `--set` arguments (a JSON string or boolean reads as TOML)
+COARSE_SETS = [f"{key}={json.dumps(value)}" for key, value in COARSE.items()]
+
 #: cheap variants of the built-in scenes, for CI (eps widened so the mesh stays small)
 CHEAP = {
-    "fig3": {},
+    "fig3": COARSE,
     "tube": {},
     "rigid": {},
     "symmetric": {},
@@ -39,7 +48,7 @@ def load(kind: str):
         data["geometry"].pop("solid_thickness")
         return scene.Scene(scene.validate(data), "rigid")
     if kind == "symmetric":
-        return scene.load("fig6a")
+        return scene.load("fig6a", COARSE)
     return scene.load(kind, CHEAP[kind])
 
 

@@ -28,12 +28,14 @@ import pytest
 from mpi4py import MPI
 
 from fibrotaxis import checkpoint
+from meshtools import COARSE_SETS
 
 #: coarse Fig. 3 (eps = 40 um, 21k dofs), two ways: from the paper's first step with error
 #: control for 0.004 s (20 steps: the controller's state matters), and at fixed 5 ms with the
 #: band following the droplet and a margin so small that it remeshes after every step (10)
 EVERY = 4
-BASE = ["--set", "numerics.eps=40e-6", "--set", f"outputs.every={EVERY}",
+BASE = [*sum((["--set", s] for s in COARSE_SETS), []),
+        "--set", "numerics.eps=40e-6", "--set", f"outputs.every={EVERY}",
         "--set", "outputs.pictures=false"]
 CASES = {
     "adaptive": (BASE + ["--set", "numerics.time_tolerance=1e-2", "--checkpoint-every", "3",

@@ -85,7 +85,7 @@ def test_a_run_on_a_mesh_where_the_contact_lines_pin_says_so_up_front():
     5.3 um) is."""
     from fibrotaxis import cli
     at = lambda **k: cli.contact_line_warning(scene.load("fig3", k))           # noqa: E731
-    assert "contact lines pin" in at()                                          # h = eps/2
+    assert "contact lines pin" in at(**{"numerics.resolution": "coarse"})       # h = eps/2
     assert "-32 %" in at(**{"numerics.resolution": "medium"})                   # eps/3
     assert at(**{"numerics.resolution": "fine"}) is None                        # 4.4 um
     eps40 = {"numerics.eps": 40e-6}
@@ -93,6 +93,18 @@ def test_a_run_on_a_mesh_where_the_contact_lines_pin_says_so_up_front():
         at(**eps40, **{"numerics.resolution": "fine"})                          # 8.9 um
     assert at(**eps40, **{"numerics.resolution": "finest"}) is None             # 6.7 um
     assert cli.contact_line_warning(scene.load("rigid_droplet")) is None            # rigid wall
+
+
+@pytest.mark.parametrize("name", ["fig3", "fig4_durotaxis", "fig5", "fig6a", "fig6b", "fig6c"])
+def test_a_figure_scene_run_with_no_flags_resolves_its_contact_lines(name):
+    """`fibrotaxis run fig3` as it stands: the fine preset at the paper's eps, where the
+    velocity converges (no warning). The fine band follows the droplet in Figs. 3-5 and covers
+    its path in Fig. 6 (6A's centre start needs the mirrored mesh; 6B and 6C ran on the path
+    band, docs/results.md), as the figure scripts run them."""
+    from fibrotaxis import cli
+    s = scene.load(name)
+    assert s["numerics"]["resolution"] == "fine" and cli.contact_line_warning(s) is None
+    assert s["numerics"]["follow_interface"] == (name in ("fig3", "fig4_durotaxis", "fig5"))
 
 
 def test_fibers_too_stiff_for_the_sharp_switch_are_said_up_front():

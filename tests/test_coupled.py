@@ -12,8 +12,9 @@ from fibrotaxis import scene
 from fibrotaxis.diagnostics import energy_budget
 from fibrotaxis.record import DROPLET_COLUMNS as COLUMNS
 from fibrotaxis.run import run_scene
+from meshtools import COARSE
 
-CHEAP = {"numerics.eps": 40e-6, "numerics.dt": 5e-3, "outputs.every": 5,
+CHEAP = {**COARSE, "numerics.eps": 40e-6, "numerics.dt": 5e-3, "outputs.every": 5,
          "numerics.time_stepping": "fixed"}
 
 
@@ -137,8 +138,8 @@ def test_the_surface_stress_holds_the_isotropic_ridge(tmp_path_factory):
 
 def _symmetric_run(tmp_path_factory, beta):
     out = tmp_path_factory.mktemp(f"mirror{int(beta)}")
-    s = scene.load("fig6a", {"numerics.eps": 50e-6, "numerics.dt": 5e-3, "fibers.beta_deg": beta,
-                             "numerics.time_stepping": "fixed",
+    s = scene.load("fig6a", {**COARSE, "numerics.eps": 50e-6, "numerics.dt": 5e-3,
+                             "fibers.beta_deg": beta, "numerics.time_stepping": "fixed",
                              "outputs.fields": False, "outputs.pictures": False,
                              "numerics.newton_rtol": 1e-10, "numerics.newton_atol": 1e-11,
                              "numerics.newton_stol": 0.0})
@@ -170,7 +171,7 @@ def test_no_drift_when_the_set_up_is_mirror_symmetric(tmp_path_factory, override
     """Isotropic, or fibers at 0° or 90°, droplet at the centre of a mirror-symmetric mesh: the
     centroid stays at L/2 to round-off and the ridges are equal."""
     out = tmp_path_factory.mktemp("nodrift")
-    s = scene.load("fig6a", dict({"numerics.eps": 50e-6, "numerics.dt": 5e-3,
+    s = scene.load("fig6a", dict({**COARSE, "numerics.eps": 50e-6, "numerics.dt": 5e-3,
                                   "numerics.time_stepping": "fixed", "outputs.fields": False,
                                   "outputs.pictures": False,
                                   "numerics.newton_rtol": 1e-10, "numerics.newton_atol": 1e-11,
@@ -198,7 +199,7 @@ def test_regression_of_the_coarse_fig3_run(fig3):
 def _durotaxis(tmp_path_factory, label, overrides):
     out = tmp_path_factory.mktemp(label)
     s = scene.load("fig4_durotaxis", dict({
-        "numerics.eps": 50e-6, "numerics.dt": 5e-3, "numerics.time_stepping": "fixed",
+        **COARSE, "numerics.eps": 50e-6, "numerics.dt": 5e-3, "numerics.time_stepping": "fixed",
         "numerics.resolution": "medium", "outputs.fields": False, "outputs.pictures": False},
         **overrides))
     summary = run_scene(s, out, 0.2, progress=False)

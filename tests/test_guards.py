@@ -11,8 +11,9 @@ import pytest
 from fibrotaxis import checkpoint, problem as P, scene
 from fibrotaxis.guards import StateGuard
 from fibrotaxis.run import run_scene
+from meshtools import COARSE, COARSE_SETS
 
-CHEAP = {"numerics.eps": 40e-6, "numerics.dt": 5e-3, "numerics.time_stepping": "fixed",
+CHEAP = {**COARSE, "numerics.eps": 40e-6, "numerics.dt": 5e-3, "numerics.time_stepping": "fixed",
          "outputs.pictures": False}
 
 
@@ -92,7 +93,7 @@ def test_a_full_disk_stops_the_run_naming_its_last_checkpoint(tmp_path, monkeypa
         write(self, row)
     monkeypatch.setattr(output.TimeSeriesWriter, "write", filling)
     out = tmp_path / "run"
-    sets = ["numerics.eps=40e-6", "numerics.dt=5e-3", "numerics.time_stepping=fixed",
+    sets = [*COARSE_SETS, "numerics.eps=40e-6", "numerics.dt=5e-3", "numerics.time_stepping=fixed",
             "outputs.pictures=false", "outputs.fields=false"]
     args = ["run", "fig3", *sum((["--set", s] for s in sets), []), "--checkpoint-every", "2",
             "--t-end", "0.02", "--out", str(out)]

@@ -10,11 +10,12 @@ from mpi4py import MPI
 from fibrotaxis import blocks, problem as P, scene
 from fibrotaxis.solver import split_index_sets
 from blocktools import assert_field_forms_are_their_blocks
+from meshtools import COARSE
 
 
 @pytest.fixture(scope="module")
 def fig3():
-    return P.build(scene.load("fig3", {"numerics.eps": 40e-6}), MPI.COMM_SELF)
+    return P.build(scene.load("fig3", {**COARSE, "numerics.eps": 40e-6}), MPI.COMM_SELF)
 
 
 def test_fields_follow_the_blocks(fig3):
@@ -79,7 +80,7 @@ def _start_up(overrides=None):
     """The coarse Fig. 3 (eps = 40 um) after its first 4 fixed-step start-up steps (0.2 ms):
     the end state and the solver."""
     from fibrotaxis.stepping import march
-    s = scene.load("fig3", {"numerics.eps": 40e-6, "numerics.dt": 5e-3,
+    s = scene.load("fig3", {**COARSE, "numerics.eps": 40e-6, "numerics.dt": 5e-3,
                             "numerics.time_stepping": "fixed", **(overrides or {})})
     p = P.build(s, MPI.COMM_SELF)
     P.set_initial_state(p)
@@ -304,7 +305,8 @@ def test_a_failed_solve_leaves_the_blocks_in_place():
     """A failed Newton solve resets the preconditioner (a failed factorisation must not be
     reused); the fieldsplit blocks are set again, so that the next solve works (PETSc's reset
     drops them: its set-up would then stop, "must have at least two fields")."""
-    s = scene.load("fig3", {"numerics.eps": 40e-6, "numerics.linear_solver": "fieldsplit"})
+    s = scene.load("fig3", {**COARSE, "numerics.eps": 40e-6,
+                            "numerics.linear_solver": "fieldsplit"})
     p = P.build(s, MPI.COMM_SELF)
     P.set_initial_state(p)
     solver = P.newton_solver(p)
@@ -347,7 +349,7 @@ def test_fieldsplit_blocks_must_partition_the_fields(groups, message):
 def test_the_residual_has_one_term_per_used_block(fig3):
     """Leaving out a block leaves out its term: without wetting the residual has fewer
     integrals on the interface, and the same cell integrals."""
-    data = scene.apply_overrides(scene.read_raw("fig3")[0], {"numerics.eps": 40e-6})
+    data = scene.apply_overrides(scene.read_raw("fig3")[0], {**COARSE, "numerics.eps": 40e-6})
     data["scene"]["physics"].remove("wetting")
     data.pop("wetting")
     without = P.build(scene.Scene(scene.validate(data), "fig3 without wetting"), MPI.COMM_SELF)
@@ -366,7 +368,7 @@ def test_reusing_the_factorisation_keeps_the_trajectory():
     from fibrotaxis.stepping import march
     ends = {}
     for reuse in (0, 4):
-        s = scene.load("fig3", {"numerics.eps": 40e-6, "numerics.dt": 5e-3,
+        s = scene.load("fig3", {**COARSE, "numerics.eps": 40e-6, "numerics.dt": 5e-3,
                                 "numerics.time_stepping": "fixed",
                                 "numerics.newton_reuse_lu": reuse})
         p = P.build(s, MPI.COMM_SELF)

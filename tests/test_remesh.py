@@ -14,10 +14,10 @@ from fibrotaxis.parameters import dimensionless
 from fibrotaxis.remesh import InterfaceFollower, distance_to_refinement
 from fibrotaxis.run import run_scene
 from fibrotaxis.stepping import attempt, march
-from meshtools import edges_along
+from meshtools import COARSE, edges_along
 
 #: coarse Fig. 3 (eps = 40 um, 14k dofs) at fixed 5 ms steps, the CI runs' settings
-CHEAP = {"numerics.eps": 40e-6, "numerics.dt": 5e-3, "numerics.time_stepping": "fixed",
+CHEAP = {**COARSE, "numerics.eps": 40e-6, "numerics.dt": 5e-3, "numerics.time_stepping": "fixed",
          "outputs.pictures": False, "numerics.follow_interface": True}
 
 

@@ -80,7 +80,8 @@ BAD = {
     "both E and a profile": ({"solid.E_left": 1e3, "solid.E_right": 2e3}, ["E_left", "E_right"]),
     "beta and direction": ({"fibers.direction": [1.0, 0.0]}, ["beta_deg", "direction"]),
     "not a unit vector": ({"fibers.direction": [1.0, 1.0], "fibers.beta_deg": None}, ["direction", "unit"]),
-    "symmetric off centre": ({"geometry.symmetric_mesh": True}, ["symmetric_mesh", "centred"]),
+    "symmetric off centre": ({"geometry.symmetric_mesh": True, "numerics.follow_interface": False},
+                             ["symmetric_mesh", "centred"]),
     "bad choice": ({"boundary.top": "sticky"}, ["boundary.top", "'no_slip'"]),
     "remeshing a mirrored mesh": ({"numerics.follow_interface": True, "droplet.x0": 500e-6,
                                    "droplet.path": [0.0, 1000e-6], "geometry.symmetric_mesh": True},
@@ -184,8 +185,9 @@ def test_an_empty_droplet_path_refines_the_cap_alone():
     the path, the cap's band only; a path of one number is refused."""
     from fibrotaxis.meshing import mesh_spec
     R = 1e-4
-    assert len(mesh_spec(scene.load("fig3"), R).regions) == 1
-    spec = mesh_spec(scene.load("fig3", {"droplet.path": []}), R)
+    on_path = {"numerics.follow_interface": False}     # the default band follows the droplet
+    assert len(mesh_spec(scene.load("fig3", on_path), R).regions) == 1
+    spec = mesh_spec(scene.load("fig3", {**on_path, "droplet.path": []}), R)
     assert spec.regions == () and len(spec.caps) == 1
     with pytest.raises(SceneError, match="droplet.path.*a list of 0 or 2 numbers"):
         scene.load("fig3", {"droplet.path": [1e-4]})

@@ -17,9 +17,10 @@ from fibrotaxis import scene as sc
 from fibrotaxis.scene import SceneError
 from fibrotaxis.sweep import (SNAKEFILE, SWEEP_LOCK, Plan, SweepBusy, gather, holds_scene,
                               point_name, run_point, snakemake)
+from meshtools import COARSE_SETS
 
 WORKFLOW = SNAKEFILE.parent
-QUICK = ["numerics.eps=40e-6", "numerics.time_stepping=fixed", "numerics.dt=5e-3",
+QUICK = [*COARSE_SETS, "numerics.eps=40e-6", "numerics.time_stepping=fixed", "numerics.dt=5e-3",
          "outputs.every=1", "outputs.pictures=false", "outputs.checkpoint_every=1"]
 
 

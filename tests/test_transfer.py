@@ -13,6 +13,7 @@ from dolfinx import fem
 
 from fibrotaxis import compat, observables as O, problem as P, scene
 from fibrotaxis.stepping import FixedSteps, march, step
+from meshtools import COARSE
 
 #: uniform meshes of the rigid droplet's box (5 R × 2.5 R), eps wide enough for h = 80 µm
 UNIFORM = {"numerics.eps": 190e-6}
@@ -26,7 +27,7 @@ def _uniform(h):
 def test_same_mesh_is_an_exact_restart():
     """Fig. 3 (coarse, 3 steps), carried over to its own mesh: state, rates, step history and
     the tracked J c equal; the next step on both gives the same state to the last bit."""
-    s = scene.load("fig3", {"numerics.eps": 40e-6, "numerics.dt": 5e-3,
+    s = scene.load("fig3", {**COARSE, "numerics.eps": 40e-6, "numerics.dt": 5e-3,
                             "numerics.time_stepping": "fixed", "outputs.pictures": False})
     old = P.build(s)
     P.set_initial_state(old)
@@ -98,7 +99,7 @@ def test_the_chemical_potential_solves_its_equation_and_leaves_no_petsc_options(
     times would have filled the database (512 entries) and stopped."""
     from petsc4py import PETSc
     from fibrotaxis.problem.initial import _mu_equation, chemical_potential_of
-    p = P.build(scene.load("fig3", {"numerics.eps": 40e-6}))
+    p = P.build(scene.load("fig3", {**COARSE, "numerics.eps": 40e-6}))
     P.set_initial_state(p)
     c0 = p.field("c")
     before = len(PETSc.Options().getAll())

@@ -283,7 +283,8 @@ def test_the_solid_alone_bends_as_in_the_fluid_at_rest(tmp_path):
     with pytest.raises(SceneError, match="nothing flows"):
         _solid_alone(tmp_path, "turek_hron_fsi1", {})
     with pytest.raises(SceneError, match="turek_hron channel only"):
-        _solid_alone(tmp_path, "fig3", {}, drop=("fluid", "wetting", "fibers", "droplet"))
+        _solid_alone(tmp_path, "fig3", {"numerics.follow_interface": False},
+                     drop=("fluid", "wetting", "fibers", "droplet"))
 
 
 def test_oscillation_of_a_sampled_sine():

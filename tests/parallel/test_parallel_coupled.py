@@ -9,7 +9,7 @@ from mpi4py import MPI
 
 from fibrotaxis import scene
 from fibrotaxis.run import run_scene
-from meshtools import TINY_3D
+from meshtools import COARSE, TINY_3D
 
 pytestmark = pytest.mark.skipif(MPI.COMM_WORLD.size < 2, reason="needs mpirun -n 2 or more")
 
@@ -17,7 +17,7 @@ pytestmark = pytest.mark.skipif(MPI.COMM_WORLD.size < 2, reason="needs mpirun -n
 #: Newton converged far below the differences the tests allow
 TIGHT = {"outputs.fields": False, "outputs.pictures": False, "numerics.newton_rtol": 1e-10,
          "numerics.newton_atol": 1e-11, "numerics.newton_stol": 0.0}
-FIG3 = {"numerics.eps": 40e-6, "numerics.dt": 5e-3, "numerics.time_stepping": "fixed"}
+FIG3 = {**COARSE, "numerics.eps": 40e-6, "numerics.dt": 5e-3, "numerics.time_stepping": "fixed"}
 
 
 def _last_row(comm, add=(), name="fig3", t_end=7.5e-4, **overrides):

@@ -7,6 +7,7 @@ from mpi4py import MPI
 
 from fibrotaxis import problem as P, scene, verification as V
 from blocktools import assert_field_forms_are_their_blocks
+from meshtools import COARSE
 from test_solver import exponential_solve
 
 pytestmark = pytest.mark.skipif(MPI.COMM_WORLD.size < 2, reason="needs mpirun -n 2 or more")
@@ -29,4 +30,4 @@ def test_the_step_limit_halves_as_in_serial():
 def test_a_fields_form_on_its_own_space_is_its_block_on_two_ranks():
     """The Schur approximations assembled on their field's own space and reordered into the
     field's block (each rank's rows, the columns of every rank) are the mixed space's block."""
-    assert_field_forms_are_their_blocks(P.build(scene.load("fig3", {"numerics.eps": 40e-6})))
+    assert_field_forms_are_their_blocks(P.build(scene.load("fig3", {**COARSE, "numerics.eps": 40e-6})))
