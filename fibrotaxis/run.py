@@ -176,6 +176,7 @@ class _Run:
     def _remesh(self):
         energy = self.recorder.energy_prev
         self.problem = self.follower.remesh(self.problem)
+        self.solver.destroy()
         self.solver = P.newton_solver(self.problem)
         self.guard = StateGuard(self.problem)
         self.recorder.rebind(self.problem, energy)

@@ -588,6 +588,25 @@ class NewtonSolver:
                             reason=error or _REASONS.get(reason, str(reason)),
                             residuals=dict(self._r), initial_residuals=dict(self._r0))
 
+    def destroy(self) -> None:
+        """Free the PETSc objects now: the factorisation above all. A solver dropped without
+        this keeps them (measured: 0.75 GB per rank at every remesh of Fig. 3 at 196k dofs, on
+        two ranks: 10 GB per rank by 4 s of its 6; docs/results.md, "Memory"). The solver is
+        unusable afterwards."""
+        for _, shell in self._approximations:
+            for matrix in shell.getPythonContext().matrices:
+                matrix.destroy()
+            shell.destroy()
+        for rows, _, matrix in self._added:
+            rows.destroy()
+            matrix.destroy()
+        P = self.snes.getJacobian()[1]
+        # (not self._x: it is u's own vector, which lives on with u)
+        objects = [self.snes, self._A, P, self._b, self._solution, self._free,
+                   *(getattr(self, name) for name in ("_trial", "_trial_F") if hasattr(self, name))]
+        for obj in {id(o): o for o in objects}.values():    # P is A without reuse_lu
+            obj.destroy()
+
     def _set_linesearch(self, kind: str) -> bool:
         """Our line search becomes `kind` (False, nothing done: it is the user's, or already
         `kind`)."""

@@ -143,13 +143,16 @@ def relaxed_phase_field(problem, c0, duration, ale=None):
                                              "mu": owned(fields.W, mu_dofs)},
                           options=NewtonOptions(prefix="fibrotaxis_relaxation_"),
                           form_compiler=problem.form_options)
-    for fraction in RELAXATION_STEPS:
-        dtau.value = fraction * duration
-        result = solver.solve()
-        if not result.converged:
-            raise RuntimeError(f"the relaxation of the phase field failed at Δτ = "
-                               f"{fraction * duration:.3g} ({result.reason})")
-        c_old.x.array[:] = y.x.array[c_dofs]
+    try:
+        for fraction in RELAXATION_STEPS:
+            dtau.value = fraction * duration
+            result = solver.solve()
+            if not result.converged:
+                raise RuntimeError(f"the relaxation of the phase field failed at Δτ = "
+                                   f"{fraction * duration:.3g} ({result.reason})")
+            c_old.x.array[:] = y.x.array[c_dofs]
+    finally:
+        solver.destroy()
     c, mu = fem.Function(c0.function_space), fem.Function(problem.fields.collapsed("mu")[0])
     c.interpolate(c_old)
     mu_now = fem.Function(fields.collapsed("mu")[0])
