@@ -1,5 +1,5 @@
 """The nonlinear solver's step limit (`NewtonOptions.max_residual_growth`), on residuals whose
-Newton iterates are known in closed form.
+Newton iterates are known in closed form, and the release of its PETSc objects.
 
 For R(u) = e^u − 1 (one DG0 value per cell, each cell its own scalar equation, root u = 0),
 Newton's full step from u₀ is u₁ = u₀ − 1 + e^(−u₀). From u₀ = −5 it lands at u₁ = 142.4,
@@ -20,15 +20,20 @@ from fibrotaxis import compat
 from fibrotaxis.solver import MAX_HALVINGS, NewtonOptions, NewtonSolver
 
 
-def exponential_solve(u0: float, growth: float | None, comm=MPI.COMM_WORLD):
-    """Newton on e^u − 1 = 0 from u ≡ u0: (result, halvings, u's values)."""
+def exponential_solver(u0: float, growth: float | None, comm=MPI.COMM_WORLD):
+    """Newton on e^u − 1 = 0 from u ≡ u0: (solver, u)."""
     V = compat.function_space(mesh.create_unit_interval(comm, 8), "DG", 0)
     u = fem.Function(V)
     u.x.array[:] = u0
     F = (ufl.exp(u) - 1.0) * ufl.TestFunction(V) * ufl.dx
     options = NewtonOptions(rtol=1e-12, atol=1e-13, stol=0.0, max_it=200,
                             max_residual_growth=growth, fallback_linesearch=None)
-    solver = NewtonSolver(F, u, options=options)
+    return NewtonSolver(F, u, options=options), u
+
+
+def exponential_solve(u0: float, growth: float | None, comm=MPI.COMM_WORLD):
+    """(result, halvings, u's values) of `exponential_solver`'s solve."""
+    solver, u = exponential_solver(u0, growth, comm)
     result = solver.solve()
     return result, solver.halvings, u.x.array.copy()
 
@@ -68,3 +73,20 @@ def test_a_step_that_overshoots_at_its_last_halving_fails_the_solve():
     result, halvings, _ = exponential_solve(-30.0, 10.0)
     assert halvings == MAX_HALVINGS
     assert not result.converged
+
+
+def test_a_destroyed_solver_lets_go_of_its_factorisation():
+    """After `destroy` (and the garbage collector) only the test's own handle holds the LU
+    factorisation, and the solved field lives on. Without it PETSc keeps a second reference
+    (measured): the remeshing runs grew by one factorisation per remesh, 0.75 GB per rank at
+    Fig. 3's 196k dofs, until the solver replaced at a remesh was destroyed."""
+    import gc
+    solver, u = exponential_solver(1.0, 10.0)
+    assert solver.solve().converged
+    factor = solver.snes.getKSP().getPC().getFactorMatrix()
+    assert factor.getRefCount() > 1
+    solver.destroy()
+    del solver
+    gc.collect()
+    assert factor.getRefCount() == 1
+    assert np.allclose(u.x.array, 0.0, atol=1e-10)
