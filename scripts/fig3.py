@@ -7,8 +7,10 @@ Runs the fig3 scene (reused when finished; a killed run resumes from its checkpo
 fig3.png as the paper's panels (A, B: the droplet at the first and last field times with the
 ridges magnified 10x, C: u_y along the surface, D: v_d and the apparent angles' moving
 averages), writes fig3.csv (the time series drawn) and prints the text's claims against ours.
-At the defaults (the paper's eps = 20 um, fine mesh following the droplet, 6 s) the run takes
-1.1-1.4 h with --ranks 2 on 2 cores (docs/results.md).
+At the defaults (the paper's eps = 20 um, fine mesh following the droplet, 6 s) the droplet's
+right contact line reaches the right end's band at 5.23 s, after about 1.3 h with --ranks 2 on
+2 cores; the steps then collapse at the side wall (3 min a step), so --t-end 5.2 ends the run
+where the paper's droplet ends (docs/results.md, "Fig. 3 at the paper's settings").
 """
 
 import math
