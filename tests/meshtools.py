@@ -41,7 +41,7 @@ def load(kind: str):
     if kind == "tube":
         return scene.load("capillary_tube")
     if kind == "rigid":  # a droplet on a rigid wall: no solid block, no solid cells
-        data = scene.read_raw("fig3")[0]
+        data = scene.apply_overrides(scene.read_raw("fig3")[0], COARSE)
         data["scene"]["physics"] = ["navier_stokes", "cahn_hilliard", "wetting"]
         for section in ("solid", "fibers"):
             data.pop(section)
