@@ -203,7 +203,8 @@ def _restart(args) -> int:
 def _report(scene, summary: dict, out) -> int:
     """The closing lines of a run; exit status 0 when it completed."""
     from . import output
-    output.say(f"scene {scene.name}: {summary['status']}; {summary['steps']} steps, "
+    ended = f" ({summary['ended']})" if summary.get("ended") else ""
+    output.say(f"scene {scene.name}: {summary['status']}{ended}; {summary['steps']} steps, "
                f"{summary['newton_iterations']} Newton iterations"
                + (f" (+{summary['newton_iterations_rejected']} in attempts redone)"
                   if summary.get("newton_iterations_rejected") else "")

@@ -160,6 +160,17 @@ class DropletRecorder(_Recorder):
         X, x, uy = profile[:, 0], profile[:, 1], profile[:, 3]
         return (np.interp(XL, X, x), np.interp(XR, X, x), np.interp(XL, X, uy), np.interp(XR, X, uy))
 
+    def wall_gap(self, refresh: bool = False):
+        """(side, distance) of the contact line nearest a side wall, the distance in ε, from
+        the last contact lines found (`refresh`: found anew in the present state); None
+        without contact lines."""
+        if refresh:
+            self.triple_points(self.surface())
+        if not self.contact_x:
+            return None
+        left, right = self.contact_x[0], self.problem.meshdata.spec.box[0] - self.contact_x[-1]
+        return ("left", left / self.d.Cn) if left < right else ("right", right / self.d.Cn)
+
     def outline(self) -> np.ndarray:
         """The droplet's c = 1/2 line in the current (deformed) configuration (in 3D, in the
         section's plane): unordered points (x, y), lengths in R (gathered on every rank)."""

@@ -87,6 +87,11 @@ class WallLimit(RuntimeError):
     checkpoint written: not a failure, `--restart` goes on from there."""
 
 
+class ReachedWall(RuntimeError):
+    """A contact line came within `droplet.stop_at_wall` ε of a side wall: the layer no longer
+    sets the motion, the box does, and the run ends there, completed."""
+
+
 class OutputFailure(RuntimeError):
     """Writing the run's outputs failed (a full disk, a folder removed): the run stopped; the
     message names the file and the last complete checkpoint."""
@@ -100,6 +105,7 @@ class _Run:
     def __init__(self, scene, comm, dimless, out: Path, t_end, restart=None, max_wall_s=None):
         self.out, self.t_end = out, t_end
         self.max_wall_s, self.started = max_wall_s, time.perf_counter()
+        self.stop_gap = scene["droplet"]["stop_at_wall"] if "droplet" in scene else 0.0
         if restart is None:
             self.problem = P.build(scene, comm, dimless)
             P.set_initial_state(self.problem)
@@ -110,6 +116,8 @@ class _Run:
         self.recorder = recorder_for(self.problem)
         if restart is not None:
             self.recorder.set_state(restart.state["recorder"])
+            if self.stop_gap:   # where the contact lines are: `solve` checks before a step
+                self.recorder.wall_gap(refresh=True)
         self.outputs = _Outputs(self.problem, self.recorder, out,
                                 scene["outputs"]["every"] if scene["outputs"]["fields"] else 0,
                                 restart.state["outputs"] if restart else None)
@@ -141,6 +149,7 @@ class _Run:
         for key, value in self.guard.last.items():   # the guard last judged this state
             pick = max if key == "c_max" else min
             self.extremes[key] = pick(self.extremes.get(key, value), value)
+        self._check_end()
         rebuilt = None
         if self.follower is not None and self.follower.due(self.problem):
             rebuilt = self._remesh()
@@ -161,6 +170,18 @@ class _Run:
         first = next((e for e in errors if e is not None), None)
         if first is not None:
             raise first
+
+    def _check_end(self):
+        """End the run (ReachedWall; `solve` writes the checkpoint) once a contact line is
+        within `stop_gap` ε of a side wall."""
+        if not self.stop_gap:
+            return
+        found = self.recorder.wall_gap()
+        if found is not None and found[1] <= self.stop_gap:
+            t = self.problem.ga.t * self.problem.dimless.time
+            raise ReachedWall(f"the {found[0]} contact line is {found[1]:.3g} eps from its side "
+                              f"wall at t = {t:.6g} s, within droplet.stop_at_wall = "
+                              f"{self.stop_gap:g}")
 
     def _check_wall(self):
         """Stop (WallLimit; `solve` writes the checkpoint) once this invocation has run
@@ -221,9 +242,10 @@ class _Run:
                            result.iterations)
             return rebuilt
         try:
+            self._check_end()       # a restart of a run that ended at the wall
             march(problem.ga, self.solver, t_end, self.policy, on_step,
                   lambda t: self.problem.set_time(t), self.dt_next, lambda: self.guard())
-        except (StepFailure, WallLimit):
+        except (StepFailure, WallLimit, ReachedWall):
             self.write_checkpoint(unless_written=True)      # the last good state
             raise
         else:   # a restart with a later t_end goes on from here
@@ -281,10 +303,12 @@ def _execute(run, out: Path, progress: bool) -> dict:
     """March (or continue) `run` to its end, then write the summary and the pictures. A write
     that fails (OSError) stops the run with OutputFailure: nothing more is written, the last
     complete checkpoint stays the one to restart from."""
-    status = "completed"
+    status, ended = "completed", None
     try:
         try:
             run.solve(run.t_end, progress)
+        except ReachedWall as err:
+            ended = str(err)
         except (StepFailure, WallLimit) as err:
             status = str(err)
         finally:
@@ -313,6 +337,8 @@ def _execute(run, out: Path, progress: bool) -> dict:
         "parameters": problem.scene.as_toml_dict(),
         "versions": output.versions(),
         "status": status,
+        # why a completed run ended before t_end (None: it reached t_end)
+        "ended": ended,
         "dofs": problem.dofs,
         "extremes": run.extremes,
         "remeshes": [{**e, "t": e["t"] * dimless.time} for e in run.follower.events]

@@ -8,9 +8,9 @@ fig3.png as the paper's panels (A, B: the droplet at the first and last field ti
 ridges magnified 10x, C: u_y along the surface, D: v_d and the apparent angles' moving
 averages), writes fig3.csv (the time series drawn) and prints the text's claims against ours.
 At the defaults (the paper's eps = 20 um, fine mesh following the droplet, 6 s) the droplet's
-right contact line reaches the right end's band at 5.23 s, after about 1.3 h with --ranks 2 on
-2 cores; the steps then collapse at the side wall (3 min a step), so --t-end 5.2 ends the run
-where the paper's droplet ends (docs/results.md, "Fig. 3 at the paper's settings").
+right contact line comes within 1.5 eps of the right wall at about 5.1 s, after about 1.3 h with
+--ranks 2 on 2 cores, and the run ends there (`droplet.stop_at_wall`; nearer, the wall draws
+the droplet in and the steps collapse; docs/results.md, "Fig. 3 at the paper's settings").
 """
 
 import math
@@ -65,6 +65,8 @@ def mechanism(figure: str, doc: str, argv=None) -> int:
               f"eps = {run.scene['numerics']['eps'] * 1e6:g} um, "
               f"{run.scene['numerics']['resolution']}, {s['wall_s']:.0f} s wall)", lines,
               args.out, run)
+    if s.get("ended"):
+        R.say(f"\nthe run ended before t_end: {s['ended']}")
     R.say(f"\n{args.out / (figure + '.png')}, {args.out / (figure + '.csv')}")
     return 0
 

@@ -286,6 +286,21 @@ def _droplet_fits(s: dict) -> None:
         fail(f"'droplet': the cap reaches y = {top:g} (+ eps); the box height box[1] is {Ly:g}")
 
 
+def _clear_of_walls(s: dict) -> None:
+    """A cap's contact lines start farther from the side walls than the run's stop there
+    (after _droplet_fits, which defaults theta0_deg)."""
+    if "droplet" not in s or s["droplet"]["y0"] is not None:
+        return
+    d, eps, Lx = s["droplet"], s["numerics"]["eps"], s["geometry"]["box"][0]
+    half = d["R"] * math.sin(math.radians(d["theta0_deg"]))
+    x_lo, x_hi = d["x0"] - half, d["x0"] + half
+    gap = min(x_lo, Lx - x_hi) / eps
+    if gap <= d["stop_at_wall"]:
+        fail(f"'droplet.stop_at_wall' = {d['stop_at_wall']:g}: the cap's contact lines (x in "
+             f"[{x_lo:g}, {x_hi:g}]) start {gap:.3g} eps from a side wall, so the run would end "
+             f"at once; move 'droplet.x0' = {d['x0']:g} or lower 'droplet.stop_at_wall'")
+
+
 def _relaxed_cap_fits(s: dict) -> None:
     """A cap started away from its contact angle still fits the box once relaxed to it."""
     if "droplet" not in s or "wetting" not in s:
@@ -518,6 +533,7 @@ def _fieldsplit_schur(s: dict) -> None:
 
 #: the cross-key rules, in the order they are checked (the first failure is reported)
 RULES = (_required_numbers, _time_keys, _channel_keys, _inflow, _tube, _layer_solid, _stiffness,
-         _step_sizes, _resolution, _droplet_fits, _relaxed_cap_fits, _droplet_thick, _droplet_path,
-         _follow_interface, _symmetric_mesh, _half_domain, _mesh_motion, _solid_alone,
-         _static_wetting, _surface_energy, _fieldsplit, _fieldsplit_schur)
+         _step_sizes, _resolution, _droplet_fits, _clear_of_walls, _relaxed_cap_fits,
+         _droplet_thick, _droplet_path, _follow_interface, _symmetric_mesh, _half_domain,
+         _mesh_motion, _solid_alone, _static_wetting, _surface_energy, _fieldsplit,
+         _fieldsplit_schur)

@@ -83,6 +83,10 @@ _CORE: dict[str, dict[str, Key]] = {
         "path": Key(list, None, each(non_negative, (0, 2)),
                     "x range [m] the droplet may travel, refined (default, or []: the cap "
                     "itself)"),
+        "stop_at_wall": Key(FLOAT, 1.5, non_negative,
+                            "end the run, completed, once a contact line is within this many "
+                            "eps of a side wall, where the box and no longer the layer sets "
+                            "the motion (0: run to t_end)"),
     },
     "interface": {
         "x0": Key(FLOAT, REQUIRED, positive, "initial position of the flat interface [m] (tube)"),
