@@ -15,8 +15,10 @@ from fibrotaxis import compat, observables as O, problem as P, scene
 from fibrotaxis.stepping import FixedSteps, march, step
 from meshtools import COARSE
 
-#: uniform meshes of the rigid droplet's box (5 R × 2.5 R), eps wide enough for h = 80 µm
-UNIFORM = {"numerics.eps": 190e-6}
+#: uniform meshes of the rigid droplet's box (5 R × 2.5 R), eps wide enough for h = 80 µm; at
+#: that eps the cap's contact lines start 1.3 eps from the side walls, inside the run's stop
+#: there (droplet.stop_at_wall), which these meshes, never run, do without
+UNIFORM = {"numerics.eps": 190e-6, "droplet.stop_at_wall": 0.0}
 
 
 def _uniform(h):
