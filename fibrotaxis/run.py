@@ -116,8 +116,6 @@ class _Run:
         self.recorder = recorder_for(self.problem)
         if restart is not None:
             self.recorder.set_state(restart.state["recorder"])
-            if self.stop_gap:   # where the contact lines are: `solve` checks before a step
-                self.recorder.wall_gap(refresh=True)
         self.outputs = _Outputs(self.problem, self.recorder, out,
                                 scene["outputs"]["every"] if scene["outputs"]["fields"] else 0,
                                 restart.state["outputs"] if restart else None)
@@ -171,12 +169,13 @@ class _Run:
         if first is not None:
             raise first
 
-    def _check_end(self):
+    def _check_end(self, refresh: bool = False):
         """End the run (ReachedWall; `solve` writes the checkpoint) once a contact line is
-        within `stop_gap` ε of a side wall."""
+        within `stop_gap` ε of a side wall (`refresh`: the contact lines found anew, not
+        taken from the last recorded step)."""
         if not self.stop_gap:
             return
-        found = self.recorder.wall_gap()
+        found = self.recorder.wall_gap(refresh)
         if found is not None and found[1] <= self.stop_gap:
             t = self.problem.ga.t * self.problem.dimless.time
             raise ReachedWall(f"the {found[0]} contact line is {found[1]:.3g} eps from its side "
@@ -242,7 +241,7 @@ class _Run:
                            result.iterations)
             return rebuilt
         try:
-            self._check_end()       # a restart of a run that ended at the wall
+            self._check_end(refresh=True)   # a restart of a run that ended at the wall
             march(problem.ga, self.solver, t_end, self.policy, on_step,
                   lambda t: self.problem.set_time(t), self.dt_next, lambda: self.guard())
         except (StepFailure, WallLimit, ReachedWall):
