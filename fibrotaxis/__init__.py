@@ -16,7 +16,7 @@ __version__ = "0.1.0"
 #: public name -> (module, attribute)
 _API = {"load_scene": ("fibrotaxis.scene", "load"),
         "build_problem": ("fibrotaxis.problem", "build"),
-        "run_scene": ("fibrotaxis.run", "run_scene"),
+        "run_scene": ("fibrotaxis.run.driver", "run_scene"),
         "dimensionless": ("fibrotaxis.parameters", "dimensionless")}
 
 #: sub-packages reachable as attributes without an import of their own

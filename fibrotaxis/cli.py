@@ -21,8 +21,8 @@ import argparse
 import json
 import sys
 
-from . import dissolution
-from .scene import RESOLUTIONS, SceneError, builtin_names, load
+from fibrotaxis.parameters import dissolution
+from fibrotaxis.scene import RESOLUTIONS, SceneError, builtin_names, load
 
 #: interface widths per mesh size at the contact lines below which they pin on a deformable wall
 #: (measured: docs/results.md, "Convergence in ε"; the coarse preset eps/2 pins, eps/3 moves)
@@ -66,7 +66,7 @@ def cmd_scenes(args) -> int:
 
 
 def cmd_params(args) -> int:
-    from .parameters import dimensionless
+    from fibrotaxis.parameters import dimensionless
     scene = _load(args)
     dimless = dimensionless(scene)
     if args.json:
@@ -80,10 +80,10 @@ def cmd_params(args) -> int:
 
 def cmd_mesh(args) -> int:
     scene = _load(args)
-    from . import compat  # noqa: F401  (VTK before dolfinx)
-    from . import output
-    from .meshing import build_mesh
-    from .parameters import dimensionless
+    from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
+    from fibrotaxis.run import output
+    from fibrotaxis.problem.mesh import build_mesh
+    from fibrotaxis.parameters import dimensionless
     dimless = dimensionless(scene)
     out = output.prepare(args.out, scene, dimless)
     md = build_mesh(scene, dimless.length)
@@ -100,7 +100,7 @@ def cmd_mesh(args) -> int:
                f" (length unit {dimless.length * 1e6:.4g} um)")
     output.say(f"  {xdmf}")
     if m.comm.rank == 0 and m.comm.size == 1 and scene["outputs"]["pictures"]:
-        from .plotting import mesh_picture
+        from fibrotaxis.analysis.plotting import mesh_picture
         output.say(f"  {mesh_picture(md, out / 'mesh.png', title=f'{scene.name}: mesh and tags')}")
     return 0
 
@@ -161,10 +161,10 @@ def cmd_run(args) -> int:
     if args.checkpoint_every is not None:
         args.overrides.append(f"outputs.checkpoint_every={args.checkpoint_every}")
     scene = _load(args)
-    from . import compat  # noqa: F401  (VTK before dolfinx)
-    from . import output
-    from .parameters import dimensionless
-    from .run import OutputFailure, run_scene
+    from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
+    from fibrotaxis.run import output
+    from fibrotaxis.parameters import dimensionless
+    from fibrotaxis.run.driver import OutputFailure, run_scene
     out = args.out or f"results/{scene.name}"
     output.say(f"scene {scene.name}: physics {', '.join(scene.physics)}\n"
                + dimensionless(scene).describe())
@@ -188,9 +188,9 @@ def _restart(args) -> int:
     if given:
         raise SceneError(f"--restart continues the run as it was set up: {', '.join(given)} "
                          "cannot be given with it (only --t-end and --max-wall)")
-    from . import compat  # noqa: F401  (VTK before dolfinx)
-    from .checkpoint import CheckpointError
-    from .run import OutputFailure, resume
+    from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
+    from fibrotaxis.run.checkpoint import CheckpointError
+    from fibrotaxis.run.driver import OutputFailure, resume
     try:
         summary = resume(args.restart, args.t_end, max_wall_s=args.max_wall)
     except CheckpointError as err:
@@ -202,7 +202,7 @@ def _restart(args) -> int:
 
 def _report(scene, summary: dict, out) -> int:
     """The closing lines of a run; exit status 0 when it completed."""
-    from . import output
+    from fibrotaxis.run import output
     ended = f" ({summary['ended']})" if summary.get("ended") else ""
     output.say(f"scene {scene.name}: {summary['status']}{ended}; {summary['steps']} steps, "
                f"{summary['newton_iterations']} Newton iterations"
@@ -224,7 +224,7 @@ def _report(scene, summary: dict, out) -> int:
 
 
 def cmd_plot(args) -> int:
-    from .figures import plot_run
+    from fibrotaxis.analysis.figures import plot_run
     for folder in args.folders:
         try:
             drawn = plot_run(folder)

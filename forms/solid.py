@@ -29,14 +29,14 @@ from typing import Any, Sequence
 
 import ufl
 
-from .kinematics import deformation_gradient, right_cauchy_green
+from fibrotaxis.forms.kinematics import deformation_gradient, right_cauchy_green
 
 __all__ = ["NeoHookean", "SaintVenantKirchhoff", "FiberFamily", "FiberReinforced", "first_piola",
            "stress_tangent", "solid_momentum", "EXP_MAX", "bulk_shear_from_E_nu"]
 
 #: exponents k₂⟨H−1⟩² beyond this are continued by a quadratic Taylor expansion of exp, so the
 #: residual stays finite (e^200 ≈ 7e86: any such state is far outside the model's validity and
-#: is reported as an error by `fibrotaxis.diagnostics.solid_health`).
+#: is reported as an error by `fibrotaxis.analysis.diagnostics.solid_health`).
 EXP_MAX = 200.0
 
 

@@ -1,7 +1,7 @@
 """gmsh builders of the conforming fluid/solid meshes, with named tags (:mod:`.tags`).
 
 Each builder meshes its spec (a dataclass, lengths in any unit) on rank 0 and distributes the
-mesh; :func:`build` picks the builder of a spec. Specs only: `fibrotaxis.meshing` turns a scene
+mesh; :func:`build` picks the builder of a spec. Specs only: `fibrotaxis.problem.mesh` turns a scene
 into one. No scene and no physics here.
 """
 
@@ -9,10 +9,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from . import layer, tags, tube, turek_hron
-from .layer import LayerSpec
-from .tube import TubeSpec
-from .turek_hron import ChannelSpec
+from fibrotaxis.meshes import layer, tags, tube, turek_hron
+from fibrotaxis.meshes.layer import LayerSpec
+from fibrotaxis.meshes.tube import TubeSpec
+from fibrotaxis.meshes.turek_hron import ChannelSpec
 
 __all__ = ["MeshData", "build", "tags", "LayerSpec", "TubeSpec", "ChannelSpec"]
 

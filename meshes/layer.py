@@ -20,8 +20,8 @@ import gmsh
 
 from fibrotaxis.geometry import Cap
 
-from . import _gmsh
-from . import tags as T
+from fibrotaxis.meshes import _gmsh
+from fibrotaxis.meshes import tags as T
 
 
 @dataclass(frozen=True)

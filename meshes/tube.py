@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import gmsh
 
-from . import _gmsh
-from . import tags as T
+from fibrotaxis.meshes import _gmsh
+from fibrotaxis.meshes import tags as T
 
 
 @dataclass(frozen=True)

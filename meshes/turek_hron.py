@@ -18,8 +18,8 @@ from dataclasses import dataclass
 import gmsh
 import numpy as np
 
-from . import _gmsh
-from . import tags as T
+from fibrotaxis.meshes import _gmsh
+from fibrotaxis.meshes import tags as T
 
 
 @dataclass(frozen=True)

@@ -29,9 +29,10 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
-from fibrotaxis import observables as O, problem as P, scene as sc
-from fibrotaxis.output import blas_library, say
-from fibrotaxis.stepping import march
+from fibrotaxis import problem as P, scene as sc
+from fibrotaxis.analysis import observables as O
+from fibrotaxis.run.output import blas_library, say
+from fibrotaxis.time.stepping import march
 
 EVENTS = {"assembly": ("SNESFunctionEval", "SNESJacobianEval"), "linear": ("KSPSolve",),
           "factorisation": ("MatLUFactorNum", "MatLUFactorSym")}

@@ -13,9 +13,10 @@ import argparse
 import csv
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
-from fibrotaxis import fluid_verification as FV
-from fibrotaxis import output, scene
-from fibrotaxis import reproduce as R
+from fibrotaxis.verification import fluid as FV
+from fibrotaxis import scene
+from fibrotaxis.run import output
+from fibrotaxis.studies import reproduce as R
 from fibrotaxis.parameters import dimensionless
 
 PAPER = R.PAPER["capillary_tube"]["table1"]

@@ -32,9 +32,9 @@ from pathlib import Path
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
 from fibrotaxis import scene as sc
-from fibrotaxis.output import say
-from fibrotaxis.record import mean_velocity
-from fibrotaxis.run import run_scene
+from fibrotaxis.run.output import say
+from fibrotaxis.run.record import mean_velocity
+from fibrotaxis.run.driver import run_scene
 
 QUIET = ["outputs.fields=false", "outputs.pictures=false"]
 #: fig3 on the fine band over the droplet's path, as docs/results.md's studies were run (--set

@@ -14,7 +14,7 @@ contact lines pin; the smallest that moves is the medium mesh with the cap's ban
 (--resolution medium --set 'droplet.path=[]': 363k dofs; its first steps take the scene's 100 us
 once the interpolated cap is relaxed, numerics.initial_relaxation: docs/results.md, "Fig. 2 on
 two ranks here"). And at eps = 80 um the droplet dissolves (the Cahn-Hilliard shrinkage,
-fibrotaxis.dissolution: in this box, to leading order in Cn, it has no rest state above
+fibrotaxis.parameters.dissolution: in this box, to leading order in Cn, it has no rest state above
 eps = 75 um; it loses 13 % of its volume at the paper's 20 um), receding on the right, where
 its ridge pins it least: it moves -x there, which is not fibrotaxis (docs/results.md). So the
 run is made only with --run (a bigger machine, --ranks K, or a cluster: docs/figures.md,
@@ -29,7 +29,7 @@ import json
 import sys
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
-from fibrotaxis import reproduce as R
+from fibrotaxis.studies import reproduce as R
 
 #: the measured points, the coarsest setting's half domain on one rank: 169,920 dofs, peak
 #: 2.20 GB without LU (2026-12-21), 6.36 GB with LU (2026-12-18)
@@ -75,7 +75,7 @@ def main(argv=None) -> int:
     paper = R.PAPER["fig2_3d"]
     lines = [(name, f"{numbers[name]:.5g}", printed, R.printed_agrees(numbers[name], printed))
              for name, printed in paper["numbers"].items()]
-    from fibrotaxis import dissolution
+    from fibrotaxis.parameters import dissolution
     rest, shrink = dissolution.shrinkage(scene), dissolution.warning(scene)
     if shrink:   # a droplet that dissolves recedes where it is least pinned: no fibrotaxis
         R.say(shrink)

@@ -18,8 +18,8 @@ import sys
 
 import numpy as np
 
-from fibrotaxis import figures as F
-from fibrotaxis import reproduce as R
+from fibrotaxis.analysis import figures as F
+from fibrotaxis.studies import reproduce as R
 
 
 def mechanism(figure: str, doc: str, argv=None) -> int:

@@ -13,8 +13,8 @@ import sys
 
 import numpy as np
 
-from fibrotaxis import figures as F
-from fibrotaxis import reproduce as R
+from fibrotaxis.analysis import figures as F
+from fibrotaxis.studies import reproduce as R
 
 
 def main(argv=None) -> int:

@@ -14,8 +14,8 @@ import sys
 
 import numpy as np
 
-from fibrotaxis import figures as F
-from fibrotaxis import reproduce as R
+from fibrotaxis.analysis import figures as F
+from fibrotaxis.studies import reproduce as R
 
 THETA, BETA = "wetting.theta_deg", "fibers.beta_deg"
 

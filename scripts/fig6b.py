@@ -12,8 +12,8 @@ import sys
 
 import numpy as np
 
-from fibrotaxis import figures as F
-from fibrotaxis import reproduce as R
+from fibrotaxis.analysis import figures as F
+from fibrotaxis.studies import reproduce as R
 
 K1 = "fibers.k1"
 #: the paper's plateau: judged only where the sweep reaches it (its Fig. 6B flattens from ~35 kPa)

@@ -16,8 +16,8 @@ import sys
 import numpy as np
 
 from fig6b import at
-from fibrotaxis import figures as F
-from fibrotaxis import reproduce as R
+from fibrotaxis.analysis import figures as F
+from fibrotaxis.studies import reproduce as R
 
 E = "solid.E"
 #: the moduli at which the paper quotes ζ (R = 180 um): 0.102, 0.068, 0.0026

@@ -12,8 +12,8 @@ from mpi4py import MPI
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
 from fibrotaxis import scene
-from fibrotaxis.meshing import build_mesh
-from fibrotaxis.output import say
+from fibrotaxis.problem.mesh import build_mesh
+from fibrotaxis.run.output import say
 from fibrotaxis.parameters import dimensionless
 
 

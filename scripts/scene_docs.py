@@ -13,7 +13,7 @@ from pathlib import Path
 
 from fibrotaxis.blocks import BLOCKS
 from fibrotaxis.scene import GEOMETRY_KINDS, schema
-from fibrotaxis.scene.keys import FLOAT, REQUIRED
+from fibrotaxis.blocks.keys import FLOAT, REQUIRED
 from fibrotaxis.scene.rules import RULES
 from fibrotaxis.scene.schema import section_use
 

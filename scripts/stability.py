@@ -23,10 +23,10 @@ import math
 import sys
 from pathlib import Path
 
-from fibrotaxis.output import say
-from fibrotaxis.reproduce import execute
+from fibrotaxis.run.output import say
+from fibrotaxis.studies.reproduce import execute
 from fibrotaxis.scene import SceneError, load
-from fibrotaxis.sweep import Plan
+from fibrotaxis.studies.sweep import Plan
 
 ETA1 = 1.412
 SURFACE_STRESS = ["navier_stokes", "cahn_hilliard", "wetting", "solid", "fibers", "mesh_motion",

@@ -1,5 +1,5 @@
 """Static wetting ridge (scene `static_wetting`, Style et al. 2013 as the paper sets it up)
-against the small-strain reference of a layer with the scene's base (fibrotaxis.ridge: the
+against the small-strain reference of a layer with the scene's base (fibrotaxis.verification.ridge: the
 scene's bottom is a roller, as the paper's; the bonded layer's ridge is printed beside it).
 
     .venv/bin/python scripts/static_wetting.py [--eps 12e-6 8e-6] [--resolution coarse]
@@ -26,10 +26,11 @@ from pathlib import Path
 import numpy as np
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
-from fibrotaxis import reproduce as R
-from fibrotaxis import ridge, scene as sc
-from fibrotaxis.output import say
-from fibrotaxis.run import run_scene
+from fibrotaxis.studies import reproduce as R
+from fibrotaxis import scene as sc
+from fibrotaxis.verification import ridge
+from fibrotaxis.run.output import say
+from fibrotaxis.run.driver import run_scene
 
 #: a ridge is judged against the small-strain reference where γ/E is at most this share of
 #: the layer's thickness, and agrees within this relative gap

@@ -18,9 +18,9 @@ from mpi4py import MPI
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
 from fibrotaxis import scene as sc
-from fibrotaxis.benchmarks import TUREK_HRON
-from fibrotaxis.output import say
-from fibrotaxis.run import run_scene
+from fibrotaxis.verification.benchmarks import TUREK_HRON
+from fibrotaxis.run.output import say
+from fibrotaxis.run.driver import run_scene
 
 
 def run(case: str, level: float, out: str) -> dict:

@@ -25,12 +25,12 @@ from mpi4py import MPI
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
 from fibrotaxis import scene as sc
-from fibrotaxis.benchmarks import TUREK_HRON_PERIODIC, TUREK_HRON_PERIODIC_2010
-from fibrotaxis.diagnostics import oscillation
-from fibrotaxis.output import say
-from fibrotaxis.run import resume, run_scene
-from fibrotaxis.rundata import RunData
-from fibrotaxis.sweep import holds_scene, point_name
+from fibrotaxis.verification.benchmarks import TUREK_HRON_PERIODIC, TUREK_HRON_PERIODIC_2010
+from fibrotaxis.analysis.diagnostics import oscillation
+from fibrotaxis.run.output import say
+from fibrotaxis.run.driver import resume, run_scene
+from fibrotaxis.analysis.rundata import RunData
+from fibrotaxis.studies.sweep import holds_scene, point_name
 
 
 def run(case: str, args) -> tuple[dict, Path]:

@@ -13,8 +13,9 @@ import argparse
 import math
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
-from fibrotaxis import fluid_verification as FV, observables as O
-from fibrotaxis.output import say
+from fibrotaxis.verification import fluid as FV
+from fibrotaxis.analysis import observables as O
+from fibrotaxis.run.output import say
 
 
 def main():

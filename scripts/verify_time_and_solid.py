@@ -11,7 +11,7 @@ in tests/test_genalpha.py or tests/test_solid.py asserts on.
 
 from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
 from fibrotaxis import verification as V
-from fibrotaxis.output import say
+from fibrotaxis.run.output import say
 
 
 def main() -> None:

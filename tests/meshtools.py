@@ -10,7 +10,7 @@ from mpi4py import MPI
 
 from fibrotaxis import compat, meshes, scene
 from fibrotaxis.meshes import tags as T
-from fibrotaxis.meshing import build_mesh
+from fibrotaxis.problem.mesh import build_mesh
 from fibrotaxis.parameters import dimensionless
 
 #: the mesh the tests' references were measured on, the scenes' default before 2026-12-23: the

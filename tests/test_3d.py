@@ -11,7 +11,7 @@ import pytest
 from fibrotaxis import scene
 from fibrotaxis.meshes import tags as T
 from fibrotaxis.problem import build
-from fibrotaxis.run import run_scene
+from fibrotaxis.run.driver import run_scene
 from fibrotaxis.scene import SceneError
 from meshtools import TINY_3D as TINY, is_mirror_image
 

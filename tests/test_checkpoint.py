@@ -1,4 +1,4 @@
-"""Exact checkpoint and restart (fibrotaxis.checkpoint, `fibrotaxis run --restart`): a run
+"""Exact checkpoint and restart (fibrotaxis.run.checkpoint, `fibrotaxis run --restart`): a run
 killed by SIGKILL half-way and continued from its last checkpoint ends with the uninterrupted
 run's time series and summary, on 1 and on 2 MPI ranks; what a kill leaves is readable, a
 half-written checkpoint leaves the previous one usable, and a restart on another number of
@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from fibrotaxis import checkpoint
+from fibrotaxis.run import checkpoint
 from meshtools import COARSE_SETS
 
 #: coarse Fig. 3 (eps = 40 um, 21k dofs), two ways: from the paper's first step with error

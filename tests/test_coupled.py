@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from fibrotaxis import scene
-from fibrotaxis.diagnostics import energy_budget
-from fibrotaxis.record import DROPLET_COLUMNS as COLUMNS
-from fibrotaxis.run import run_scene
+from fibrotaxis.analysis.diagnostics import energy_budget
+from fibrotaxis.run.record import DROPLET_COLUMNS as COLUMNS
+from fibrotaxis.run.driver import run_scene
 from meshtools import COARSE
 
 CHEAP = {**COARSE, "numerics.eps": 40e-6, "numerics.dt": 5e-3, "outputs.every": 5,

@@ -1,12 +1,13 @@
-"""The Cahn–Hilliard droplet's shrinkage (fibrotaxis.dissolution) against runs, and the warning a
+"""The Cahn–Hilliard droplet's shrinkage (fibrotaxis.parameters.dissolution) against runs, and the warning a
 scene gets before any compute when its droplet would dissolve."""
 
 import math
 
 import pytest
 
-from fibrotaxis import dissolution, scene
-from fibrotaxis.run import run_scene
+from fibrotaxis import scene
+from fibrotaxis.parameters import dissolution
+from fibrotaxis.run.driver import run_scene
 
 
 def test_the_cap_volumes_and_the_fold():

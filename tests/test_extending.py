@@ -10,7 +10,7 @@ import pytest
 import ufl
 
 from fibrotaxis import blocks, problem as P, scene
-from fibrotaxis.stepping import step
+from fibrotaxis.time.stepping import step
 
 DOC = Path(__file__).parents[1] / "docs" / "extending.md"
 

@@ -1,4 +1,4 @@
-"""The figures drawn from run folders (fibrotaxis.figures, fibrotaxis.rundata): on a synthetic
+"""The figures drawn from run folders (fibrotaxis.analysis.figures, fibrotaxis.analysis.rundata): on a synthetic
 folder whose droplet is an exact circular cap on a bumped surface, the drawn polygon has the
 cap's area, the contact lines are found where the cap meets the surface, the smoothing
 recovers known velocities, and every figure and `fibrotaxis plot` write their pictures."""
@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 import tomli_w
 
-from fibrotaxis import figures as F
+from fibrotaxis.analysis import figures as F
 from fibrotaxis.cli import main as cli
-from fibrotaxis.rundata import RunData, moving_average, windowed_slope
+from fibrotaxis.analysis.rundata import RunData, moving_average, windowed_slope
 
 H, L, EPS = 50.0, 1000.0, 20.0           # µm
 R, THETA, XC = 160.0, math.radians(105), 300.0

@@ -5,12 +5,13 @@ rest states, extreme parameters. Coarse meshes here; the refinement studies are 
 import numpy as np
 import pytest
 
-from fibrotaxis import fluid_verification as FV
+from fibrotaxis.verification import fluid as FV
 from fibrotaxis import scene
 from fibrotaxis.scene import SceneError
-from fibrotaxis.run import run_scene
-from fibrotaxis import observables as O, problem as P
-from fibrotaxis.stepping import StepFailure, step
+from fibrotaxis.run.driver import run_scene
+from fibrotaxis import problem as P
+from fibrotaxis.analysis import observables as O
+from fibrotaxis.time.stepping import StepFailure, step
 
 
 @pytest.fixture(scope="module")

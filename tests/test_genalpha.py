@@ -5,9 +5,9 @@ import pytest
 import ufl
 
 from fibrotaxis import verification as V
-from fibrotaxis.genalpha import jwh_parameters
-from fibrotaxis.solver import NewtonOptions, NewtonSolver
-from fibrotaxis.stepping import step
+from fibrotaxis.time.genalpha import jwh_parameters
+from fibrotaxis.solve.solver import NewtonOptions, NewtonSolver
+from fibrotaxis.time.stepping import step
 
 DTS = [0.1, 0.05, 0.025]
 

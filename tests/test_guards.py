@@ -1,4 +1,4 @@
-"""Guards on an attempted step (fibrotaxis.guards): a phase field out of range and a turned-over
+"""Guards on an attempted step (fibrotaxis.time.guards): a phase field out of range and a turned-over
 cell are named, with where; a run whose attempts a guard rejects stops with that reason and
 the last good state kept (time series, summary and checkpoint), never with a NaN."""
 
@@ -8,9 +8,10 @@ import json
 import numpy as np
 import pytest
 
-from fibrotaxis import checkpoint, problem as P, scene
-from fibrotaxis.guards import StateGuard
-from fibrotaxis.run import run_scene
+from fibrotaxis import problem as P, scene
+from fibrotaxis.run import checkpoint
+from fibrotaxis.time.guards import StateGuard
+from fibrotaxis.run.driver import run_scene
 from meshtools import COARSE, COARSE_SETS
 
 CHEAP = {**COARSE, "numerics.eps": 40e-6, "numerics.dt": 5e-3, "numerics.time_stepping": "fixed",
@@ -83,7 +84,8 @@ def test_a_full_disk_stops_the_run_naming_its_last_checkpoint(tmp_path, monkeypa
     status 3 naming the file and the last complete checkpoint (step 2), which is readable and
     no summary is written."""
     import errno
-    from fibrotaxis import cli, output
+    from fibrotaxis import cli
+    from fibrotaxis.run import output
     write, rows = output.TimeSeriesWriter.write, []
 
     def filling(self, row):

@@ -8,7 +8,8 @@ import pytest
 from dolfinx.io import XDMFFile
 from mpi4py import MPI
 
-from fibrotaxis import compat, output
+from fibrotaxis import compat
+from fibrotaxis.run import output
 from fibrotaxis.meshes import tags as T
 from meshtools import build, edges, edges_along, expected_measures, is_mirror_image, measure
 
@@ -73,7 +74,7 @@ def test_a_relaxing_droplet_is_refined_along_its_way(theta):
     it grades towards h_far (edges up to 2.6 h): the interface, relaxing across that mesh,
     pinned 4.6° short of 60° at h = ε/2 (1.9° with them; tests/test_fluid.py)."""
     from fibrotaxis import meshes, scene as sc
-    from fibrotaxis.meshing import build_mesh
+    from fibrotaxis.problem.mesh import build_mesh
     from fibrotaxis.parameters import dimensionless
     s = sc.load("rigid_droplet", {"wetting.theta_deg": theta, "droplet.theta0_deg": 90.0})
     md = build_mesh(s, dimensionless(s).length, MPI.COMM_SELF)
@@ -112,7 +113,7 @@ def test_symmetric_mesh_is_its_own_mirror_image():
 def test_mesh_not_symmetric_unless_asked():
     """The check above can fail: the same scene without the mirror copy is not symmetric."""
     from fibrotaxis import scene as sc
-    from fibrotaxis.meshing import build_mesh
+    from fibrotaxis.problem.mesh import build_mesh
     from fibrotaxis.parameters import dimensionless
     s = sc.load("fig6a", {"geometry.symmetric_mesh": False})
     md = build_mesh(s, dimensionless(s).length, MPI.COMM_SELF)

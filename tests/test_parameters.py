@@ -6,7 +6,7 @@ import pytest
 
 from fibrotaxis import parameters, scene
 from fibrotaxis.parameters import dimensionless
-from fibrotaxis.reproduce import printed_tolerance
+from fibrotaxis.studies.reproduce import printed_tolerance
 
 
 def test_printed_tolerance():

@@ -8,7 +8,7 @@ import pytest
 from mpi4py import MPI
 
 from fibrotaxis import blocks, problem as P, scene
-from fibrotaxis.solver import split_index_sets
+from fibrotaxis.solve.solver import split_index_sets
 from blocktools import assert_field_forms_are_their_blocks
 from meshtools import COARSE
 
@@ -79,7 +79,7 @@ def test_a_fields_form_on_its_own_space_is_its_block_of_the_whole_space(fig3):
 def _start_up(overrides=None):
     """The coarse Fig. 3 (eps = 40 um) after its first 4 fixed-step start-up steps (0.2 ms):
     the end state and the solver."""
-    from fibrotaxis.stepping import march
+    from fibrotaxis.time.stepping import march
     s = scene.load("fig3", {**COARSE, "numerics.eps": 40e-6, "numerics.dt": 5e-3,
                             "numerics.time_stepping": "fixed", **(overrides or {})})
     p = P.build(s, MPI.COMM_SELF)
@@ -210,7 +210,7 @@ def test_every_boomeramg_gets_the_coarsening_of_its_dimension(name, coarsening):
     prefix), hypre's default in 2D; a scene's own choice wins."""
     from fibrotaxis.blocks import Complement
     from fibrotaxis.problem import newton_options
-    from fibrotaxis.solver import AMG_COARSENING
+    from fibrotaxis.solve.solver import AMG_COARSENING
     complements = {"p": Complement((), after=("v",))}
     keys = {"numerics.linear_solver": "fieldsplit",
             "numerics.fieldsplit_schur": [[["v", "u"], ["p"]], [["u"], ["v"]], ["c", "mu"]]}
@@ -229,7 +229,7 @@ def test_the_inverses_share_the_options_under_their_common_prefix(tmp_path):
     """Options under <prefix>inverse_ reach every inverse's BoomerAMG, an inverse's own
     (<prefix>inverse_<i>_) win, and the options database is left as it was."""
     from petsc4py import PETSc
-    from fibrotaxis.solver import SumOfInverses, _Matrices
+    from fibrotaxis.solve.solver import SumOfInverses, _Matrices
     n = 4
     aij = lambda d: PETSc.Mat().createAIJ((n, n), csr=(  # noqa: E731
         np.arange(n + 1, dtype=PETSc.IntType), np.arange(n, dtype=PETSc.IntType), d),
@@ -277,7 +277,7 @@ def test_the_sum_of_inverses_is_exact_on_the_constant_mode():
     BoomerAMG cycle inverts exactly) the formula to round-off, so S z is mapped to z plus the
     A_i^-1 S z; z is zero on the rows a condition holds."""
     from petsc4py import PETSc
-    from fibrotaxis.solver import SumOfInverses, _Matrices
+    from fibrotaxis.solve.solver import SumOfInverses, _Matrices
     n = 6
     dense = 2 * np.eye(n) - np.eye(n, k=1) - np.eye(n, k=-1) + 0.1 * np.eye(n)
     aij = lambda a: PETSc.Mat().createAIJ((n, n), csr=(  # noqa: E731
@@ -364,8 +364,8 @@ def test_reusing_the_factorisation_keeps_the_trajectory():
     after a solve of more than 4 GMRES iterations): the coarse Fig. 3 start-up (its first 0.4 ms)
     ends at the same state to the Newton tolerance with fewer factorisations (measured over the
     first 50 ms: 34 instead of 72, x_c equal to 1e-6 µm)."""
-    from fibrotaxis import observables as O
-    from fibrotaxis.stepping import march
+    from fibrotaxis.analysis import observables as O
+    from fibrotaxis.time.stepping import march
     ends = {}
     for reuse in (0, 4):
         s = scene.load("fig3", {**COARSE, "numerics.eps": 40e-6, "numerics.dt": 5e-3,

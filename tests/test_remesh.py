@@ -1,4 +1,4 @@
-"""The fine band that follows the droplet (fibrotaxis.remesh): the distance that triggers a
+"""The fine band that follows the droplet (fibrotaxis.run.remesh): the distance that triggers a
 remesh, the mesh refined around interface points, and a run that remeshes as it goes with the
 phase field's mass kept and the motion the same as without the remeshes."""
 
@@ -8,12 +8,13 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from fibrotaxis import meshes, meshing, problem as P, scene
+from fibrotaxis import meshes, problem as P, scene
+from fibrotaxis.problem import mesh as meshing
 from fibrotaxis.geometry import Cap
 from fibrotaxis.parameters import dimensionless
-from fibrotaxis.remesh import InterfaceFollower, distance_to_refinement
-from fibrotaxis.run import run_scene
-from fibrotaxis.stepping import attempt, march
+from fibrotaxis.run.remesh import InterfaceFollower, distance_to_refinement
+from fibrotaxis.run.driver import run_scene
+from fibrotaxis.time.stepping import attempt, march
 from meshtools import COARSE, edges_along
 
 #: coarse Fig. 3 (eps = 40 um, 14k dofs) at fixed 5 ms steps, the CI runs' settings

@@ -1,11 +1,11 @@
-"""The small-strain ridge reference (fibrotaxis.ridge) against the closed forms it must meet."""
+"""The small-strain ridge reference (fibrotaxis.verification.ridge) against the closed forms it must meet."""
 
 import math
 
 import numpy as np
 import pytest
 
-from fibrotaxis import ridge
+from fibrotaxis.verification import ridge
 
 H, E = 1.0, 1.0
 

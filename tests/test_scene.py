@@ -194,7 +194,7 @@ def test_the_scene_docs_are_current():
 def test_an_empty_droplet_path_refines_the_cap_alone():
     """`droplet.path = []` takes back a scene's path (as the default does): no refined box of
     the path, the cap's band only; a path of one number is refused."""
-    from fibrotaxis.meshing import mesh_spec
+    from fibrotaxis.problem.mesh import mesh_spec
     R = 1e-4
     on_path = {"numerics.follow_interface": False}     # the default band follows the droplet
     assert len(mesh_spec(scene.load("fig3", on_path), R).regions) == 1

@@ -99,7 +99,7 @@ def test_fig2s_2d_section_is_the_3d_scene_on_a_2d_layer():
     section of docs/results.md, "Fig. 2 on two ranks here")."""
     sys.path.insert(0, str(SCRIPTS))
     import fig2
-    from fibrotaxis import reproduce as R
+    from fibrotaxis.studies import reproduce as R
     args = R.parser("fig2", "", follow=False).parse_args(
         ["--eps", "80e-6", "--resolution", "medium", "--set", "droplet.path=[]",
          "--set", "solid.E=7e3", "--out", "unused"])

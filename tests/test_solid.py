@@ -169,7 +169,7 @@ def test_scene_material_durotaxis_gradient_and_fibers():
     from dolfinx import fem, mesh as dmesh
     from mpi4py import MPI
     import ufl
-    from fibrotaxis.materials import solid_material
+    from fibrotaxis.problem.materials import solid_material
     duro = dimensionless(scene.load("fig4_durotaxis"))
     box = duro.geometry.box
     m = dmesh.create_rectangle(MPI.COMM_SELF, [[0, 0], [box[0], 0.3]], [20, 2])

@@ -17,7 +17,7 @@ from dolfinx import fem, mesh
 from mpi4py import MPI
 
 from fibrotaxis import compat
-from fibrotaxis.solver import MAX_HALVINGS, NewtonOptions, NewtonSolver
+from fibrotaxis.solve.solver import MAX_HALVINGS, NewtonOptions, NewtonSolver
 
 
 def exponential_solver(u0: float, growth: float | None, comm=MPI.COMM_WORLD):

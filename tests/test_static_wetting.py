@@ -1,4 +1,4 @@
-"""The static wetting ridge against its small-strain reference (fibrotaxis.ridge), with and
+"""The static wetting ridge against its small-strain reference (fibrotaxis.verification.ridge), with and
 without the solid's surface stress: θ = 90° (γ_SL = γ_SV, so the surface tension is uniform and
 the reference exact in small strain), E = 30 kPa (small strain), ε = 12 µm, coarse mesh, 0.3 ms
 (scripts/static_wetting.py's setting; the ridge is at rest by then)."""
@@ -6,9 +6,10 @@ the reference exact in small strain), E = 30 kPa (small strain), ε = 12 µm, co
 import numpy as np
 import pytest
 
-from fibrotaxis import ridge, scene
-from fibrotaxis.rundata import RunData
-from fibrotaxis.run import run_scene
+from fibrotaxis import scene
+from fibrotaxis.verification import ridge
+from fibrotaxis.analysis.rundata import RunData
+from fibrotaxis.run.driver import run_scene
 
 SETTING = {"numerics.eps": 12e-6, "numerics.resolution": "coarse", "solid.E": 30e3,
            "wetting.theta_deg": 90.0, "outputs.every": 100000,

@@ -1,4 +1,4 @@
-"""Time marching (fibrotaxis.stepping) on the damped oscillator of fibrotaxis.verification: the
+"""Time marching (fibrotaxis.time.stepping) on the damped oscillator of fibrotaxis.verification: the
 local error estimate, the adaptive controller against the exact solution, and rejection/restore
 (a forced Newton failure is retried from t_n and changes the answer only within the tolerance)."""
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from fibrotaxis import verification as V
-from fibrotaxis.stepping import Adaptive, FixedSteps, StepFailure, attempt, march, step
+from fibrotaxis.time.stepping import Adaptive, FixedSteps, StepFailure, attempt, march, step
 
 T = 10.0
 

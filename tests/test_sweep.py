@@ -1,4 +1,4 @@
-"""Sweeps (fibrotaxis.sweep, scripts/workflow/Snakefile): the plan of a scene's grid, one
+"""Sweeps (fibrotaxis.studies.sweep, scripts/workflow/Snakefile): the plan of a scene's grid, one
 folder per point, wrong input refused before any run, the commands a point runs (fresh, or
 resumed from its checkpoint), the gathering, and Snakemake's view of it (dry runs, locally and
 with the SLURM profile). A real 2-point sweep runs in tests/test_scripts.py (fig6a --quick)."""
@@ -15,7 +15,7 @@ import tomli_w
 
 from fibrotaxis import scene as sc
 from fibrotaxis.scene import SceneError
-from fibrotaxis.sweep import (SNAKEFILE, SWEEP_LOCK, Plan, SweepBusy, gather, holds_scene,
+from fibrotaxis.studies.sweep import (SNAKEFILE, SWEEP_LOCK, Plan, SweepBusy, gather, holds_scene,
                               point_name, run_point, snakemake)
 from meshtools import COARSE_SETS
 
@@ -115,7 +115,7 @@ def test_a_sweep_with_a_block_added_runs_it_in_every_point(tmp_path):
 
 
 def test_a_figure_of_another_model_has_its_own_default_folder():
-    from fibrotaxis import reproduce as R
+    from fibrotaxis.studies import reproduce as R
     parse = R.parser("fig6b", "").parse_args
     assert R.output_folder(parse([])) == Path("results/fig6b")
     assert R.output_folder(parse(["--with", "surface_stress", "--without", "fibers"])) \
@@ -245,7 +245,7 @@ def test_the_fig2_cluster_command_plans_the_run_fig2_py_draws(tmp_path):
                                 "ranks": 160, "launcher": "srun -n {n}", "max_wall_s": 82800})
     command = cluster.command("base", restart=False)
     assert command[:3] == ["srun", "-n", "160"] and command[-2] == "--max-wall"
-    from fibrotaxis import reproduce as R
+    from fibrotaxis.studies import reproduce as R
     args = R.parser("fig2", "", follow=False).parse_args(
         ["--resolution", "medium", "--out", str(tmp_path), "--set", "geometry.half_domain=true"])
     assert R.plan(args, "fig2_3d").scene_text("base") == cluster.scene_text("base")

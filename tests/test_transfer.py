@@ -11,8 +11,9 @@ import pytest
 import ufl
 from dolfinx import fem
 
-from fibrotaxis import compat, observables as O, problem as P, scene
-from fibrotaxis.stepping import FixedSteps, march, step
+from fibrotaxis import compat, problem as P, scene
+from fibrotaxis.analysis import observables as O
+from fibrotaxis.time.stepping import FixedSteps, march, step
 from meshtools import COARSE
 
 #: uniform meshes of the rigid droplet's box (5 R × 2.5 R), eps wide enough for h = 80 µm; at

@@ -17,18 +17,19 @@ from mpi4py import MPI
 
 from fibrotaxis import cli, scene
 from fibrotaxis import verification as V
-from fibrotaxis.benchmarks import TUREK_HRON, TUREK_HRON_PERIODIC
-from fibrotaxis.diagnostics import oscillation
+from fibrotaxis.verification.benchmarks import TUREK_HRON, TUREK_HRON_PERIODIC
+from fibrotaxis.analysis.diagnostics import oscillation
 from fibrotaxis.forms.solid import SaintVenantKirchhoff
 from fibrotaxis.meshes import tags as T
-from fibrotaxis.meshing import build_mesh
+from fibrotaxis.problem.mesh import build_mesh
 from fibrotaxis.parameters import dimensionless
-from fibrotaxis.record import CHANNEL_COLUMNS
-from fibrotaxis.run import run_scene
+from fibrotaxis.run.record import CHANNEL_COLUMNS
+from fibrotaxis.run.driver import run_scene
 from fibrotaxis.scene import SceneError
-from fibrotaxis.steady import continuation
-from fibrotaxis import observables as O, problem as P
-from fibrotaxis.stepping import StepFailure, step
+from fibrotaxis.time.steady import continuation
+from fibrotaxis import problem as P
+from fibrotaxis.analysis import observables as O
+from fibrotaxis.time.stepping import StepFailure, step
 
 CASES = ["turek_hron_cfd1", "turek_hron_csm1", "turek_hron_fsi1"]
 QUIET = {"outputs.fields": False, "outputs.pictures": False}
@@ -247,7 +248,7 @@ def test_stiffened_mesh_extension_keeps_the_fluid_cells_valid(chi, xi, floor):
     (min det F = −0.90 measured, coarse mesh); the inverse-area weighting (χ = 1) keeps
     det F ≥ 0.37, the Jacobian-based one (ξ = 2) ≥ 0.12 (ξ = 1: 0.026; both: 0.47); the
     solid's answer is the same (fluid at rest). `floor`: the bound asserted, None: inverted."""
-    from fibrotaxis.diagnostics import solid_health
+    from fibrotaxis.analysis.diagnostics import solid_health
     s = scene.load("turek_hron_csm1", {"numerics.mesh_stiffening": chi,
                                        "numerics.mesh_jacobian_stiffening": xi})
     problem = P.build(s)

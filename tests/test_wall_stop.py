@@ -13,7 +13,7 @@ import re
 import pytest
 
 from fibrotaxis import scene
-from fibrotaxis.run import resume, run_scene
+from fibrotaxis.run.driver import resume, run_scene
 from fibrotaxis.scene import SceneError
 from meshtools import load
 

@@ -11,8 +11,8 @@ Pure Python and UFL: importable without dolfinx (the scene validation reads the 
 
 from __future__ import annotations
 
-from . import cahn_hilliard, fibers, mesh_motion, navier_stokes, solid, surface_stress, wetting
-from .block import Block, Complement, Field
+from fibrotaxis.blocks import cahn_hilliard, fibers, mesh_motion, navier_stokes, solid, surface_stress, wetting
+from fibrotaxis.blocks.block import Block, Complement, Field
 
 __all__ = ["Block", "Complement", "Field", "BLOCKS", "register"]
 

@@ -72,7 +72,7 @@ class Block:
     needs: tuple[str, ...] = ()
     #: the scene sections the block reads: present in a scene exactly when the block is used
     sections: tuple[str, ...] = ()
-    #: the keys of the sections the block owns: {section: {key: fibrotaxis.scene.keys.Key}}
+    #: the keys of the sections the block owns: {section: {key: fibrotaxis.blocks.keys.Key}}
     keys: dict[str, dict[str, Any]] = field(default_factory=dict)
     fields: tuple[Field, ...] = ()
     #: its term of the residual, term(ctx) -> ufl.Form; None for a block that only modifies

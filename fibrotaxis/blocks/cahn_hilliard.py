@@ -15,7 +15,7 @@ import ufl
 from fibrotaxis.forms import phasefield
 from fibrotaxis.forms.kinematics import deformation_gradient
 
-from .block import Block, Field
+from fibrotaxis.blocks.block import Block, Field
 
 
 def korteweg_stress(ctx):

@@ -1,12 +1,12 @@
 """Fiber families in the solid, active in tension only: W_aniso = k₁/k₂ (exp(k₂⟨H − 1⟩²) − 1),
 H = d₀·C d₀ (forms.solid.FiberFamily). No term of its own: the families enter the solid's
-strain energy (`fibrotaxis.materials`)."""
+strain energy (`fibrotaxis.problem.materials`)."""
 
 from __future__ import annotations
 
-from fibrotaxis.scene.keys import FLOAT, REQUIRED, Key, closed_interval, non_negative, positive, unit_vector
+from fibrotaxis.blocks.keys import FLOAT, REQUIRED, Key, closed_interval, non_negative, positive, unit_vector
 
-from .block import Block
+from fibrotaxis.blocks.block import Block
 
 #: the keys of one fiber family (the [fibers] table, and each of its `additional` ones)
 FAMILY_KEYS = {

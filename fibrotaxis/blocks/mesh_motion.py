@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from fibrotaxis.forms import mesh_motion
 
-from .block import Block
+from fibrotaxis.blocks.block import Block
 
 
 def term(ctx):

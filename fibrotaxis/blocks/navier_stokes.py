@@ -8,10 +8,10 @@ With a phase field, η* = Oh² G(c) and the capillary force of `cahn_hilliard` e
 from __future__ import annotations
 
 from fibrotaxis.forms import fluid
-from fibrotaxis.scene.keys import FLOAT, REQUIRED, Key, positive
+from fibrotaxis.blocks.keys import FLOAT, REQUIRED, Key, positive
 
-from . import cahn_hilliard
-from .block import Block, Complement, Field
+from fibrotaxis.blocks import cahn_hilliard
+from fibrotaxis.blocks.block import Block, Complement, Field
 
 
 def viscosity(ctx, Y):
@@ -25,7 +25,7 @@ def viscosity(ctx, Y):
 def momentum(ctx, phi):
     """The fluid's momentum residual tested with φ, the capillary force included: the
     Korteweg stress in σ, or the potential force c∇μ (with its traction on a deformable wall).
-    Also the consistent traction on a body (`fibrotaxis.observables.reaction`)."""
+    Also the consistent traction on a body (`fibrotaxis.analysis.observables.reaction`)."""
     Y, Yd, ale = ctx.Y, ctx.Yd, ctx.ale
     eta = viscosity(ctx, Y)
     phase = ctx.uses("cahn_hilliard")

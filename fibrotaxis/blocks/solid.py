@@ -15,9 +15,9 @@ import ufl
 
 from fibrotaxis.forms.kinematics import deformation_gradient
 from fibrotaxis.forms.solid import solid_momentum, stress_tangent
-from fibrotaxis.scene.keys import FLOAT, REQUIRED, Key, choice, each, finite, open_interval, positive
+from fibrotaxis.blocks.keys import FLOAT, REQUIRED, Key, choice, each, finite, open_interval, positive
 
-from .block import Block, Complement, Field
+from fibrotaxis.blocks.block import Block, Complement, Field
 
 #: matrix strain energies of the solid (fibrotaxis.forms.solid)
 MATERIALS = ("neo_hookean", "saint_venant_kirchhoff")

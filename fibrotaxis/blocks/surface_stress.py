@@ -14,9 +14,9 @@ from __future__ import annotations
 
 from fibrotaxis.forms import wetting
 from fibrotaxis.forms.kinematics import deformation_gradient
-from fibrotaxis.scene.keys import FLOAT, REQUIRED, Key, non_negative
+from fibrotaxis.blocks.keys import FLOAT, REQUIRED, Key, non_negative
 
-from .block import Block
+from fibrotaxis.blocks.block import Block
 
 
 def surface_energy(ctx, c):

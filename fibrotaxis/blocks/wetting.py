@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from fibrotaxis.forms import wetting
 from fibrotaxis.forms.kinematics import deformation_gradient
-from fibrotaxis.scene.keys import FLOAT, REQUIRED, Key, choice, non_negative, open_interval
+from fibrotaxis.blocks.keys import FLOAT, REQUIRED, Key, choice, non_negative, open_interval
 
-from .block import Block
+from fibrotaxis.blocks.block import Block
 
 FORMS = ("variational", "gradient")
 

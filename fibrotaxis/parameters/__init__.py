@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 from fibrotaxis.scene import Scene
 
-from .blocks import (EIGHT, Dimensionless, FiberParams, FluidParams, GeometryParams,
+from fibrotaxis.parameters.blocks import (EIGHT, Dimensionless, FiberParams, FluidParams, GeometryParams,
                      InflowParams, PhaseFieldParams, Profile, SolidParams, StepParams,
                      WettingParams)
 

@@ -14,17 +14,17 @@ import numpy as np
 from mpi4py import MPI
 
 from fibrotaxis.blocks import BLOCKS
-from fibrotaxis.meshing import build_mesh
+from fibrotaxis.problem.mesh import build_mesh
 from fibrotaxis.parameters import dimensionless
 from fibrotaxis.scene.rules import field_groups, schur_container, schur_groups
-from fibrotaxis.solver import (AMG_COARSENING, NewtonOptions, NewtonSolver, fieldsplit_options,
+from fibrotaxis.solve.solver import (AMG_COARSENING, NewtonOptions, NewtonSolver, fieldsplit_options,
                                split_name)
-from fibrotaxis.stepping import policy_from_numerics
-from fibrotaxis.tolerances import LINEAR_RTOL
+from fibrotaxis.time.stepping import policy_from_numerics
+from fibrotaxis.solve.tolerances import LINEAR_RTOL
 
-from .initial import interface_profile, set_initial_state
-from .problem import Problem
-from .transfer import transfer
+from fibrotaxis.problem.initial import interface_profile, set_initial_state
+from fibrotaxis.problem.problem import Problem
+from fibrotaxis.problem.transfer import transfer
 
 __all__ = ["Problem", "build", "transfer", "set_initial_state", "interface_profile", "newton_solver",
            "newton_options", "time_policy", "error_scales"]
@@ -96,7 +96,7 @@ def newton_solver(problem: Problem, options: NewtonOptions | None = None) -> New
 
 def error_scales(problem: Problem) -> tuple:
     """The natural scale of each differential field (in the space's order) for the time-error
-    norm (fibrotaxis.stepping.Adaptive), None for a field not judged. With a phase field only
+    norm (fibrotaxis.time.stepping.Adaptive), None for a field not judged. With a phase field only
     c is judged (scale 1, its range): the droplet's motion is in c, and v and u are slaved to
     it on time scales far below the motion's (the velocity's start-up transient, the air's
     capillary oscillations, the solid's elastic waves), which generalized-α with ρ∞ < 1 damps

@@ -32,7 +32,7 @@ def as_constants(params, mesh):
 @dataclass(frozen=True)
 class SolidConstants:
     """The solid's density ratio ρₛ*, and its gravity with the load λ that scales it in a
-    continuation (None without gravity). The moduli are the material's (fibrotaxis.materials)."""
+    continuation (None without gravity). The moduli are the material's (fibrotaxis.problem.materials)."""
     rho_s: object
     gravity: object = None
     load: object = None

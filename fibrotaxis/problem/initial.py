@@ -12,10 +12,10 @@ from fibrotaxis.blocks import wetting
 from fibrotaxis.forms import phasefield
 from fibrotaxis.forms.kinematics import ALEMap
 from fibrotaxis.meshes import tags as T
-from fibrotaxis.solver import NewtonOptions, NewtonSolver, owned, solve_linear
+from fibrotaxis.solve.solver import NewtonOptions, NewtonSolver, owned, solve_linear
 
-from . import boundary
-from .spaces import Fields
+from fibrotaxis.problem import boundary
+from fibrotaxis.problem.spaces import Fields
 
 __all__ = ["interface_profile", "set_initial_state"]
 

@@ -1,6 +1,6 @@
 """A scene's discrete problem on one mesh: the mixed space of its blocks' fields, the state and
 its time integrator, the residual, the boundary conditions and the loads. It composes; the
-Newton solver and the time loop drive it from outside (fibrotaxis.stepping, fibrotaxis.steady)."""
+Newton solver and the time loop drive it from outside (fibrotaxis.time.stepping, fibrotaxis.time.steady)."""
 
 from __future__ import annotations
 
@@ -9,16 +9,17 @@ import ufl
 from dolfinx import fem
 from mpi4py import MPI
 
-from fibrotaxis import compat, materials
+from fibrotaxis import compat
+from fibrotaxis.problem import materials
 from fibrotaxis.blocks import BLOCKS
 from fibrotaxis.forms.kinematics import ALEMap
-from fibrotaxis.genalpha import GeneralizedAlpha
+from fibrotaxis.time.genalpha import GeneralizedAlpha
 from fibrotaxis.meshes import tags as T
 
-from . import boundary
-from .constants import problem_constants
-from .residual import Context, compose
-from .spaces import Fields, Named
+from fibrotaxis.problem import boundary
+from fibrotaxis.problem.constants import problem_constants
+from fibrotaxis.problem.residual import Context, compose
+from fibrotaxis.problem.spaces import Fields, Named
 
 __all__ = ["Problem"]
 

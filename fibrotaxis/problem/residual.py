@@ -9,7 +9,7 @@ from typing import Any, Callable
 from fibrotaxis.blocks import BLOCKS
 from fibrotaxis.forms import interface
 
-from .constants import constant
+from fibrotaxis.problem.constants import constant
 
 __all__ = ["Context", "compose"]
 

@@ -8,12 +8,13 @@ import numpy as np
 from dolfinx import fem
 from mpi4py import MPI
 
-from fibrotaxis import compat, observables as O
+from fibrotaxis import compat
+from fibrotaxis.analysis import observables as O
 from fibrotaxis.forms.kinematics import ALEMap
 
-from .boundary import hold
-from .initial import relaxed_phase_field
-from .problem import Problem
+from fibrotaxis.problem.boundary import hold
+from fibrotaxis.problem.initial import relaxed_phase_field
+from fibrotaxis.problem.problem import Problem
 
 __all__ = ["transfer", "interpolate_across", "relax_carried_phase_field", "restore_mass"]
 

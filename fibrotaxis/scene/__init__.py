@@ -19,11 +19,11 @@ from __future__ import annotations
 
 from fibrotaxis.geometry import MIN_POINTS_PER_EPS, RESOLUTIONS
 
-from .keys import Key
-from .load import apply_overrides, builtin_names, edit_physics, parse_override, read_raw
-from .rules import sweep_points, validate
-from .schema import GEOMETRY_KINDS, SceneError, physics_blocks, schema, section_keys
-from .table import Scene, load
+from fibrotaxis.blocks.keys import Key
+from fibrotaxis.scene.load import apply_overrides, builtin_names, edit_physics, parse_override, read_raw
+from fibrotaxis.scene.rules import sweep_points, validate
+from fibrotaxis.scene.schema import GEOMETRY_KINDS, SceneError, physics_blocks, schema, section_keys
+from fibrotaxis.scene.table import Scene, load
 
 __all__ = [
     "SceneError", "Scene", "Key", "load", "read_raw", "builtin_names", "apply_overrides",

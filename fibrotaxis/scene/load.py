@@ -10,7 +10,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from .schema import SceneError
+from fibrotaxis.scene.schema import SceneError
 
 __all__ = ["builtin_names", "read_raw", "parse_override", "apply_overrides", "edit_physics"]
 
@@ -81,7 +81,7 @@ def edit_physics(data: dict, add=(), remove=()) -> dict:
     (and the layer's thickness with the solid).
     Unknown names are kept for validation to report."""
     from fibrotaxis.blocks import BLOCKS
-    from .schema import wanted_sections
+    from fibrotaxis.scene.schema import wanted_sections
 
     data = copy.deepcopy(data)
     scene = data.setdefault("scene", {})

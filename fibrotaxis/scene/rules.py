@@ -13,10 +13,10 @@ from typing import Any
 from fibrotaxis.geometry import (MIN_POINTS_PER_EPS, THETA0_WITHOUT_WETTING_DEG, cap_extent,
                                  mesh_sizes, relaxed_radius)
 
-from .load import apply_overrides
-from .schema import (SceneError, block_needs, fail, physics_blocks, schema, section_keys,
+from fibrotaxis.scene.load import apply_overrides
+from fibrotaxis.scene.schema import (SceneError, block_needs, fail, physics_blocks, schema, section_keys,
                      wanted_sections)
-from .sections import check_fibers, check_table, nearest
+from fibrotaxis.scene.sections import check_fibers, check_table, nearest
 
 __all__ = ["validate", "sweep_points", "strip_none"]
 

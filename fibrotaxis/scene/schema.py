@@ -2,7 +2,7 @@
 
 The core sections are declared here; the physics blocks (`fibrotaxis.blocks`) bring their own
 sections (fluid, solid, fibers, wetting), added by :func:`schema`. The blocks are read lazily,
-inside the functions: they import `fibrotaxis.scene.keys`, which imports this package, so the
+inside the functions: they import `fibrotaxis.blocks.keys`, which imports this package, so the
 scene must import cleanly before (or while) the blocks are.
 """
 
@@ -10,10 +10,10 @@ from __future__ import annotations
 
 from typing import NoReturn
 
-from fibrotaxis import tolerances as T
+from fibrotaxis.solve import tolerances as T
 from fibrotaxis.geometry import RESOLUTIONS
 
-from .keys import (FLOAT, REQUIRED, Key, choice, closed_interval, each, non_negative,
+from fibrotaxis.blocks.keys import (FLOAT, REQUIRED, Key, choice, closed_interval, each, non_negative,
                    open_interval, positive)
 
 __all__ = ["SceneError", "fail", "GEOMETRY_KINDS", "ALWAYS", "schema", "section_keys",

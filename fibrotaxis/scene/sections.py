@@ -7,8 +7,8 @@ import copy
 import difflib
 from typing import Any
 
-from .keys import FLOAT, REQUIRED, Key
-from .schema import fail
+from fibrotaxis.blocks.keys import FLOAT, REQUIRED, Key
+from fibrotaxis.scene.schema import fail
 
 __all__ = ["check_table", "check_fibers", "nearest"]
 

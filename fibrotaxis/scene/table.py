@@ -11,8 +11,8 @@ from typing import Any
 
 from fibrotaxis.geometry import mesh_sizes, resolved_length
 
-from .load import apply_overrides, edit_physics, read_raw
-from .rules import strip_none, sweep_points, validate
+from fibrotaxis.scene.load import apply_overrides, edit_physics, read_raw
+from fibrotaxis.scene.rules import strip_none, sweep_points, validate
 
 __all__ = ["Scene", "load"]
 

@@ -2,12 +2,12 @@
 ``scripts/verify_time_and_solid.py`` (which prints the tables): time integration on ODEs
 (`ode`), the solid (`solid_cases`) and its hard cases (`stiff`)."""
 
-from .ode import (TIGHT, Oscillator, _ode, amplification_factor, observed_orders,
+from fibrotaxis.verification.ode import (TIGHT, Oscillator, _ode, amplification_factor, observed_orders,
                   oscillator_energies, oscillator_error)
-from .solid_cases import (StaticSolid, _material, closed_form_P, linearised_moduli,
+from fibrotaxis.verification.solid_cases import (StaticSolid, _material, closed_form_P, linearised_moduli,
                           manufactured_error, oscillating_layer_energy, paper_P_star, ufl_P_at,
                           uniaxial_fe, uniaxial_fe_lateral_free, uniaxial_semi_analytic)
-from .stiff import homogeneous_deformation, locking_table, ridge_load, stiff_cases
+from fibrotaxis.verification.stiff import homogeneous_deformation, locking_table, ridge_load, stiff_cases
 
 __all__ = ["TIGHT", "Oscillator", "amplification_factor", "observed_orders",
            "oscillator_energies", "oscillator_error", "StaticSolid", "closed_form_P",

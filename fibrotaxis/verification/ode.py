@@ -11,9 +11,9 @@ from dolfinx import fem, mesh as dmesh
 from mpi4py import MPI
 
 from fibrotaxis import compat
-from fibrotaxis.genalpha import GeneralizedAlpha
-from fibrotaxis.solver import NewtonOptions, NewtonSolver
-from fibrotaxis.stepping import step
+from fibrotaxis.time.genalpha import GeneralizedAlpha
+from fibrotaxis.solve.solver import NewtonOptions, NewtonSolver
+from fibrotaxis.time.stepping import step
 
 __all__ = ["Oscillator", "oscillator_error", "observed_orders", "amplification_factor",
            "oscillator_energies", "TIGHT"]

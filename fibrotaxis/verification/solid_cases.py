@@ -14,15 +14,15 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from fibrotaxis import compat
-from fibrotaxis.diagnostics import SolidBreakdown, solid_health
+from fibrotaxis.analysis.diagnostics import SolidBreakdown, solid_health
 from fibrotaxis.forms.kinematics import deformation_gradient
 from fibrotaxis.forms.solid import (FiberFamily, FiberReinforced, NeoHookean, first_piola,
                                     solid_momentum, stress_tangent)
-from fibrotaxis.genalpha import GeneralizedAlpha
-from fibrotaxis.solver import NewtonOptions, NewtonResult, NewtonSolver
-from fibrotaxis.stepping import step
+from fibrotaxis.time.genalpha import GeneralizedAlpha
+from fibrotaxis.solve.solver import NewtonOptions, NewtonResult, NewtonSolver
+from fibrotaxis.time.stepping import step
 
-from .ode import TIGHT
+from fibrotaxis.verification.ode import TIGHT
 
 __all__ = ["closed_form_P", "paper_P_star", "ufl_P_at", "StaticSolid", "uniaxial_semi_analytic",
            "uniaxial_fe", "manufactured_error", "uniaxial_fe_lateral_free", "linearised_moduli",

@@ -12,10 +12,10 @@ from dolfinx import mesh as dmesh
 from mpi4py import MPI
 
 from fibrotaxis.forms.solid import bulk_shear_from_E_nu
-from fibrotaxis.solver import NewtonOptions
+from fibrotaxis.solve.solver import NewtonOptions
 
-from .ode import TIGHT
-from .solid_cases import StaticSolid, _affine, _everywhere, _material
+from fibrotaxis.verification.ode import TIGHT
+from fibrotaxis.verification.solid_cases import StaticSolid, _affine, _everywhere, _material
 
 __all__ = ["ridge_load", "homogeneous_deformation", "stiff_cases", "locking_table"]
 

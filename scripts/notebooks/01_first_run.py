@@ -23,7 +23,8 @@ from pathlib import Path
 
 from fibrotaxis import compat  # noqa: F401  (loads VTK before dolfinx: pictures off screen)
 import fibrotaxis
-from fibrotaxis import figures, rundata
+from fibrotaxis.analysis import figures
+from fibrotaxis.analysis import rundata
 
 QUICK = os.environ.get("FIBROTAXIS_NOTEBOOK_QUICK") == "1"
 OUT = Path(os.environ.get("FIBROTAXIS_NOTEBOOK_OUT", "results/notebooks")) / "first_run"
@@ -47,8 +48,8 @@ print(fibrotaxis.dimensionless(scene).describe())
 # Conforming fluid and solid cells (gmsh), refined where the interface and the ridges are.
 
 # %%
-from fibrotaxis.meshing import build_mesh
-from fibrotaxis.plotting import mesh_picture
+from fibrotaxis.problem.mesh import build_mesh
+from fibrotaxis.analysis.plotting import mesh_picture
 
 meshdata = build_mesh(scene, fibrotaxis.dimensionless(scene).length)
 OUT.mkdir(parents=True, exist_ok=True)

@@ -12,7 +12,7 @@
 # # Error against run time
 #
 # How far is a run from the converged answer, and what does getting closer cost? Two small
-# studies on Fig. 3's set-up (ε = 40 µm), both ordinary sweeps (`fibrotaxis.sweep`: each
+# studies on Fig. 3's set-up (ε = 40 µm), both ordinary sweeps (`fibrotaxis.studies.sweep`: each
 # point a run folder, finished ones reused, Snakemake on the cores you give it):
 #
 # 1. **time**: the step-size controller's tolerance, against a tight reference;
@@ -28,7 +28,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-from fibrotaxis.sweep import Plan, gather, snakemake
+from fibrotaxis.studies.sweep import Plan, gather, snakemake
 
 QUICK = os.environ.get("FIBROTAXIS_NOTEBOOK_QUICK") == "1"
 OUT = Path(os.environ.get("FIBROTAXIS_NOTEBOOK_OUT", "results/notebooks")) / "error_and_cost"

@@ -8,7 +8,7 @@ import pytest
 from mpi4py import MPI
 
 from fibrotaxis import scene
-from fibrotaxis.run import run_scene
+from fibrotaxis.run.driver import run_scene
 from meshtools import COARSE, TINY_3D
 
 pytestmark = pytest.mark.skipif(MPI.COMM_WORLD.size < 2, reason="needs mpirun -n 2 or more")

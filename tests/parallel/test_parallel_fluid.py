@@ -3,7 +3,8 @@
 import pytest
 from mpi4py import MPI
 
-from fibrotaxis import fluid_verification as FV, observables as O
+from fibrotaxis.verification import fluid as FV
+from fibrotaxis.analysis import observables as O
 
 pytestmark = pytest.mark.skipif(MPI.COMM_WORLD.size < 2, reason="needs mpirun -n 2 or more")
 

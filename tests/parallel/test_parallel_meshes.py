@@ -33,7 +33,7 @@ def test_the_partition_is_balanced_and_the_same_from_build_to_build():
     """`compat.banded_partition`: the parts differ by at most one cell, every shared facet has
     its other cell as a ghost (the interior-facet measures above), and a second build gives the
     same mesh on every rank (SCOTCH's partition changed from one build to the next)."""
-    from fibrotaxis.checkpoint import fingerprint
+    from fibrotaxis.run.checkpoint import fingerprint
     comm = MPI.COMM_WORLD
     _, first = build("fig3", comm)
     _, second = build("fig3", comm)

@@ -7,7 +7,7 @@ from mpi4py import MPI
 
 from fibrotaxis import scene
 from fibrotaxis.meshes import tags as T
-from fibrotaxis.plotting import _state_grid, final_state_picture
+from fibrotaxis.analysis.plotting import _state_grid, final_state_picture
 from fibrotaxis.problem import build, set_initial_state
 from meshtools import TINY_3D
 

@@ -6,7 +6,7 @@ import pytest
 from mpi4py import MPI
 
 from fibrotaxis import scene
-from fibrotaxis.run import run_scene
+from fibrotaxis.run.driver import run_scene
 
 pytestmark = pytest.mark.skipif(MPI.COMM_WORLD.size < 2, reason="needs mpirun -n 2 or more")
 QUANTITIES = ("ux_A_m", "uy_A_m", "drag_N_per_m", "lift_N_per_m")

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .stepping import StepFailure, attempt
+from fibrotaxis.time.stepping import StepFailure, attempt
 
 
 @dataclass

@@ -10,16 +10,14 @@ import ufl
 from dolfinx import fem
 from mpi4py import MPI
 
-from . import compat
+from fibrotaxis import compat
 from fibrotaxis.forms.kinematics import deformation_gradient
 from fibrotaxis.forms.solid import EXP_MAX
+from fibrotaxis.time.guards import J_MIN
 
 __all__ = ["SolidHealth", "solid_health", "SolidBreakdown", "J_MIN", "level_set_points", "on_plane",
            "fit_circle", "contact_angle", "crossings_along", "surface_profile", "apparent_angles"]
 
-#: a state with det F below this is treated as collapsed: W_vol's ln J is beyond any physical
-#: meaning and the next Newton step may cross J = 0
-J_MIN = 1e-3
 
 
 class SolidBreakdown(RuntimeError):

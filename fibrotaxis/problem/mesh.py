@@ -10,9 +10,9 @@ import dataclasses
 
 from mpi4py import MPI
 
-from .geometry import (BAND_IN_EPS, BAND_IN_FLAG_THICKNESS, TRANSITION_IN_H_FAR, Cap,
+from fibrotaxis.geometry import (BAND_IN_EPS, BAND_IN_FLAG_THICKNESS, TRANSITION_IN_H_FAR, Cap,
                        cap_on_plane, relaxation_caps)
-from .meshes import ChannelSpec, LayerSpec, MeshData, TubeSpec, build
+from fibrotaxis.meshes import ChannelSpec, LayerSpec, MeshData, TubeSpec, build
 
 __all__ = ["mesh_spec", "build_mesh", "follow_spec", "droplet_band"]
 

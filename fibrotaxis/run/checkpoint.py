@@ -36,8 +36,8 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
-from . import compat
-from .output import replace_file
+from fibrotaxis import compat
+from fibrotaxis.run.output import replace_file
 
 __all__ = ["POINTER", "CheckpointError", "Checkpoint", "Schedule", "write", "read", "fingerprint",
            "split", "join"]

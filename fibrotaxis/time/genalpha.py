@@ -21,7 +21,7 @@ used. Then a conservation law ∫ q̇ = 0 tested at the stage holds for ∫ q ex
 step (the chain rule J ċ + J̇ c at the stage is not an exact discrete derivative of J c). q_n and
 q̇_n live on a quadrature space, so the integrals are the quadrature's sums.
 
-Local error estimate (for step-size control, fibrotaxis.stepping): the difference between the
+Local error estimate (for step-size control, fibrotaxis.time.stepping): the difference between the
 solution y_{n+1} and the quadratic extrapolation ŷ_{n+1} of the three last states y_{n−2},
 y_{n−1}, y_n (variable steps). Both are accurate to O(Δt³) locally, so y_{n+1} − ŷ_{n+1} is an
 O(Δt³) estimate (Milne's device, up to a constant). Extrapolating the rates instead (Adams–
@@ -42,9 +42,10 @@ from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from . import compat
+from fibrotaxis import compat
+from fibrotaxis.solve.solver import is_mixed
 
-__all__ = ["GeneralizedAlpha", "jwh_parameters", "is_mixed"]
+__all__ = ["GeneralizedAlpha", "jwh_parameters"]
 
 
 #: the scheme's fem.Constants (a step's size and parameters)
@@ -251,8 +252,3 @@ class GeneralizedAlpha:
                 self._blocks = [np.asarray(d)[np.asarray(d) < owned]
                                 for d, alg in zip(subs, self.algebraic) if not alg]
         return self._blocks
-
-
-def is_mixed(V) -> bool:
-    """A mixed space (sub-spaces of different kinds, block size 1), not a vector space."""
-    return V.num_sub_spaces > 0 and V.dofmap.index_map_bs == 1

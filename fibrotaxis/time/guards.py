@@ -12,12 +12,15 @@ import ufl
 from dolfinx import fem
 from mpi4py import MPI
 
-from . import compat
-from .diagnostics import J_MIN
-from .forms.kinematics import deformation_gradient
-from .meshes import tags as T
+from fibrotaxis import compat
+from fibrotaxis.forms.kinematics import deformation_gradient
+from fibrotaxis.meshes import tags as T
 
-__all__ = ["StateGuard", "C_RANGE"]
+#: a state with det F below this is treated as collapsed: W_vol's ln J is beyond any physical
+#: meaning and the next Newton step may cross J = 0
+J_MIN = 1e-3
+
+__all__ = ["StateGuard", "C_RANGE", "J_MIN"]
 
 #: the phase field's admissible range: the Cahn–Hilliard profile overshoots [0, 1] by a few
 #: per cent at most (measured: < 2 % in every coupled run of docs/results.md); beyond this the

@@ -22,8 +22,8 @@ from mpi4py import MPI
 
 import fibrotaxis
 
-from . import compat
-from .scene import SceneError
+from fibrotaxis import compat
+from fibrotaxis.scene import SceneError
 
 __all__ = ["OutputError", "say", "versions", "git_revision", "prepare", "write_summary",
            "record_restart", "replace_file", "write_mesh", "TimeSeriesWriter", "FieldWriter",

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .rundata import RunData, moving_average, windowed_slope
+from fibrotaxis.analysis.rundata import RunData, moving_average, windowed_slope
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 

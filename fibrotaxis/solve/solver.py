@@ -32,8 +32,8 @@ from petsc4py import PETSc
 
 import dolfinx.fem.petsc
 
-from . import compat, tolerances as T
-from .genalpha import is_mixed
+from fibrotaxis import compat
+from fibrotaxis.solve import tolerances as T
 
 __all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "solve_linear", "owned", "field_dofs",
            "split_index_sets", "split_block", "split_name", "fieldsplit_options",
@@ -647,3 +647,8 @@ def solve_linear(a, L, u, bcs=(), form_compiler=None) -> None:
         for obj in (ksp, A, b):
             obj.destroy()
     u.x.scatter_forward()
+
+
+def is_mixed(V) -> bool:
+    """A mixed space (sub-spaces of different kinds, block size 1), not a vector space."""
+    return V.num_sub_spaces > 0 and V.dofmap.index_map_bs == 1

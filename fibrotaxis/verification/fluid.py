@@ -10,12 +10,14 @@ import numpy as np
 import ufl
 from mpi4py import MPI
 
-from . import diagnostics as D, observables as O, problem as P, scene as sc
-from .meshes import LayerSpec, build as build_mesh_of
-from .meshes import tags as T
-from .meshing import mesh_spec
-from .parameters import dimensionless
-from .stepping import march
+from fibrotaxis import problem as P, scene as sc
+from fibrotaxis.analysis import diagnostics as D
+from fibrotaxis.analysis import observables as O
+from fibrotaxis.meshes import LayerSpec, build as build_mesh_of
+from fibrotaxis.meshes import tags as T
+from fibrotaxis.problem.mesh import mesh_spec
+from fibrotaxis.parameters import dimensionless
+from fibrotaxis.time.stepping import march
 
 #: a cheap glycerol-air set-up (R = 160 µm): a mobility giving Pe ≈ 9, which relaxes contact
 #: lines in a few time units; the equilibrium does not depend on Pe

@@ -11,9 +11,9 @@ import math
 import sys
 from pathlib import Path
 
-from .output import say
-from .scene import SceneError
-from .sweep import Plan, SweepBusy, gather, snakemake
+from fibrotaxis.run.output import say
+from fibrotaxis.scene import SceneError
+from fibrotaxis.studies.sweep import Plan, SweepBusy, gather, snakemake
 
 __all__ = ["PAPER", "QUICK", "parser", "output_folder", "plan", "execute", "execute_one",
            "compare", "ratio_percent", "printed_agrees", "printed_tolerance"]
@@ -114,7 +114,7 @@ def plan(args, scene: str, grid: dict | None = None, quick_grid: dict | None = N
 
 def _grid(items: list[str]) -> dict:
     """--grid KEY=V1,V2 options as a sweep grid (values read as TOML, bare words as strings)."""
-    from .scene import parse_override
+    from fibrotaxis.scene import parse_override
     grid = {}
     for item in items:
         key, _, values = item.partition("=")

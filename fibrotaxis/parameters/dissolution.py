@@ -93,4 +93,4 @@ def warning(scene) -> str | None:
             f"before it is at rest (radius {s.radius:.3f} R)")
     return (f"warning: at eps = {scene['numerics']['eps'] * 1e6:.3g} um (Cn = "
             f"{scene['numerics']['eps'] / scene['droplet']['R']:.3g}) the droplet {what}: the "
-            f"Cahn-Hilliard shrinkage (fibrotaxis.dissolution); a smaller eps or box reduces it")
+            f"Cahn-Hilliard shrinkage (fibrotaxis.parameters.dissolution); a smaller eps or box reduces it")

@@ -1,5 +1,5 @@
 """Recorders: after every accepted step, measure the problem's state into one row (a dict keyed
-by the column names); at the end, a summary. They measure; `fibrotaxis.output` writes."""
+by the column names); at the end, a summary. They measure; `fibrotaxis.run.output` writes."""
 
 from __future__ import annotations
 
@@ -9,7 +9,9 @@ import time
 import numpy as np
 from dolfinx import fem
 
-from fibrotaxis import compat, diagnostics as D, observables as O
+from fibrotaxis import compat
+from fibrotaxis.analysis import diagnostics as D
+from fibrotaxis.analysis import observables as O
 from fibrotaxis.meshes import tags as T
 
 __all__ = ["DropletRecorder", "ChannelRecorder", "DROPLET_COLUMNS", "CHANNEL_COLUMNS",
@@ -216,7 +218,7 @@ class DropletRecorder(_Recorder):
         return {"velocity_um_per_s": self.velocity(),
                 "travel_um": self.rows[-1]["x_c_um"] - self.x0_um if self.rows else 0.0,
                 "mass_drift_rel": abs(O.mass(self.problem) - self.mass0) / abs(self.mass0),
-                # not conserved: the Cahn–Hilliard shrinkage (fibrotaxis.dissolution)
+                # not conserved: the Cahn–Hilliard shrinkage (fibrotaxis.parameters.dissolution)
                 "liquid_volume_change_rel": O.liquid_volume(self.problem) / self.volume0 - 1,
                 "energy_increase_max": self.energy_rise,
                 "energy_remeshed_rel": self.energy_remeshed / abs(self.energy0),

@@ -36,7 +36,7 @@ def mass_rate(problem) -> float:
 def liquid_volume(problem) -> float:
     """The droplet's volume ∫ χ(c) dx, χ the liquid indicator (forms.phasefield.liquid_indicator:
     the region c > 1/2). Unlike the mass it is not conserved: a Cahn–Hilliard droplet gives up
-    liquid to the gas until its Gibbs–Thomson shift is balanced (fibrotaxis.dissolution)."""
+    liquid to the gas until its Gibbs–Thomson shift is balanced (fibrotaxis.parameters.dissolution)."""
     ctx = problem.state_context()
     return problem.integral(phasefield.liquid_indicator(ctx.Y.c) * ctx.ale.weight, ctx.dx_fluid)
 

@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import diagnostics as D, meshing
-from .meshes import build as build_mesh
-from .problem import transfer
+from fibrotaxis.analysis import diagnostics as D
+from fibrotaxis.problem import mesh as meshing
+from fibrotaxis.meshes import build as build_mesh
+from fibrotaxis.problem import transfer
 
 __all__ = ["InterfaceFollower", "interface_points", "liquid_points", "distance_to_refinement"]
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import compat  # first: loads VTK before dolfinx (see compat)
+from fibrotaxis import compat  # first: loads VTK before dolfinx (see compat)
 from fibrotaxis.meshes import tags as T
 
 __all__ = ["mesh_picture", "final_state_picture", "run_pictures"]
@@ -172,7 +172,7 @@ def run_pictures(problem, out: Path) -> None:
     """The pictures of a run's output folder (collective): for a droplet run final.png from the
     state itself, then those drawn from its files (`figures.plot_run`, as `fibrotaxis plot`
     redraws them; rank 0, after the collective part)."""
-    from .figures import plot_run
+    from fibrotaxis.analysis.figures import plot_run
     if problem.scene["geometry"]["kind"] != "turek_hron":
         final_state_picture(problem, Path(out) / "final.png",
                             fibers=[f.direction for f in problem.dimless.fibers])

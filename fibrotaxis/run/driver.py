@@ -8,15 +8,17 @@ from pathlib import Path
 
 from mpi4py import MPI
 
-from . import checkpoint, output, problem as P
-from .guards import StateGuard
-from .meshes import build as build_mesh
-from .parameters import dimensionless
-from .record import recorder_for
-from .remesh import InterfaceFollower
-from .scene import load as load_scene
-from .steady import continuation
-from .stepping import Step, StepFailure, march
+from fibrotaxis import problem as P
+from fibrotaxis.run import checkpoint
+from fibrotaxis.run import output
+from fibrotaxis.time.guards import StateGuard
+from fibrotaxis.meshes import build as build_mesh
+from fibrotaxis.parameters import dimensionless
+from fibrotaxis.run.record import recorder_for
+from fibrotaxis.run.remesh import InterfaceFollower
+from fibrotaxis.scene import load as load_scene
+from fibrotaxis.time.steady import continuation
+from fibrotaxis.time.stepping import Step, StepFailure, march
 
 __all__ = ["run_scene", "resume", "OutputFailure", "WallLimit"]
 
@@ -346,7 +348,7 @@ def _execute(run, out: Path, progress: bool) -> dict:
     comm = problem.mesh.comm
     output.write_summary(out, summary, comm)
     if problem.scene["outputs"]["pictures"] and recorder.rows:
-        from .plotting import run_pictures
+        from fibrotaxis.analysis.plotting import run_pictures
         run_pictures(problem, out)
     return summary
 

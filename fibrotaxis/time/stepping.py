@@ -206,7 +206,7 @@ def march(ga, solver, t_end: float, policy, on_step=None, set_time=None,
     the same model rebuilt at the same time and state, e.g. on another mesh. `dt_next`: the
     first step to try (default the policy's first; a restart's is its `Step.next_dt`).
     `guard()`: None, or why a converged attempt's state is not admissible (an inverted cell, a
-    field out of range: `fibrotaxis.guards`); such an attempt is redone like a failed solve."""
+    field out of range: `fibrotaxis.time.guards`); such an attempt is redone like a failed solve."""
     report = MarchReport()
     h = policy.first() if dt_next is None else dt_next
     while ga.t < t_end * (1 - 1e-12):

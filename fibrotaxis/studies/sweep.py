@@ -25,8 +25,8 @@ from pathlib import Path
 
 import tomli_w
 
-from .rundata import RunData
-from .scene import SceneError, load, sweep_points
+from fibrotaxis.analysis.rundata import RunData
+from fibrotaxis.scene import SceneError, load, sweep_points
 
 __all__ = ["Plan", "point_name", "run_point", "gather", "snakemake", "SweepBusy", "COLUMNS"]
 
