@@ -7,7 +7,7 @@ from petsc4py import PETSc
 
 from fibrotaxis import blocks, compat, problem as P
 from fibrotaxis.problem.spaces import Named
-from fibrotaxis.solve.solver import FieldForm, split_index_sets
+from fibrotaxis.solve import FieldForm, split_index_sets
 
 
 def assert_field_forms_are_their_blocks(problem):

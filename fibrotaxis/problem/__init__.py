@@ -17,8 +17,8 @@ from fibrotaxis.blocks import BLOCKS
 from fibrotaxis.problem.mesh import build_mesh
 from fibrotaxis.parameters import dimensionless
 from fibrotaxis.scene.rules import field_groups, schur_container, schur_groups
-from fibrotaxis.solve.solver import (AMG_COARSENING, NewtonOptions, NewtonSolver, fieldsplit_options,
-                               split_name)
+from fibrotaxis.solve import (AMG_COARSENING, NewtonOptions, NewtonSolver, fieldsplit_options,
+                              split_name)
 from fibrotaxis.time.stepping import policy_from_numerics
 from fibrotaxis.solve.tolerances import LINEAR_RTOL
 

@@ -12,7 +12,7 @@ from fibrotaxis.blocks import wetting
 from fibrotaxis.forms import phasefield
 from fibrotaxis.forms.kinematics import ALEMap
 from fibrotaxis.meshes import tags as T
-from fibrotaxis.solve.solver import NewtonOptions, NewtonSolver, owned, solve_linear
+from fibrotaxis.solve import NewtonOptions, NewtonSolver, owned, solve_linear
 
 from fibrotaxis.problem import boundary
 from fibrotaxis.problem.spaces import Fields

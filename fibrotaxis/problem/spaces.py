@@ -10,7 +10,7 @@ import ufl
 
 from fibrotaxis import compat
 from fibrotaxis.blocks import Field
-from fibrotaxis.solve.solver import owned
+from fibrotaxis.solve import owned
 
 __all__ = ["Named", "Fields"]
 

@@ -1,6 +1,6 @@
 """The paper's Newton tolerances (Appendix: per field, relative to the first iterate's
 residual, or absolute; or a small Newton step), written once: the scene's numerics.newton_*
-defaults and `fibrotaxis.solve.solver.NewtonOptions` both read them. Pure Python."""
+defaults and `fibrotaxis.solve.newton.NewtonOptions` both read them. Pure Python."""
 
 NEWTON_RTOL = 1e-3
 NEWTON_ATOL = 5e-6

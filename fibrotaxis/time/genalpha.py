@@ -43,7 +43,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from fibrotaxis import compat
-from fibrotaxis.solve.solver import is_mixed
+from fibrotaxis.solve import is_mixed
 
 __all__ = ["GeneralizedAlpha", "jwh_parameters"]
 

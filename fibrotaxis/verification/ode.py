@@ -12,7 +12,7 @@ from mpi4py import MPI
 
 from fibrotaxis import compat
 from fibrotaxis.time.genalpha import GeneralizedAlpha
-from fibrotaxis.solve.solver import NewtonOptions, NewtonSolver
+from fibrotaxis.solve import NewtonOptions, NewtonSolver
 from fibrotaxis.time.stepping import step
 
 __all__ = ["Oscillator", "oscillator_error", "observed_orders", "amplification_factor",

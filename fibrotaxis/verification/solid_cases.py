@@ -19,7 +19,7 @@ from fibrotaxis.forms.kinematics import deformation_gradient
 from fibrotaxis.forms.solid import (FiberFamily, FiberReinforced, NeoHookean, first_piola,
                                     solid_momentum, stress_tangent)
 from fibrotaxis.time.genalpha import GeneralizedAlpha
-from fibrotaxis.solve.solver import NewtonOptions, NewtonResult, NewtonSolver
+from fibrotaxis.solve import NewtonOptions, NewtonResult, NewtonSolver
 from fibrotaxis.time.stepping import step
 
 from fibrotaxis.verification.ode import TIGHT

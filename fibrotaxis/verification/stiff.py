@@ -12,7 +12,7 @@ from dolfinx import mesh as dmesh
 from mpi4py import MPI
 
 from fibrotaxis.forms.solid import bulk_shear_from_E_nu
-from fibrotaxis.solve.solver import NewtonOptions
+from fibrotaxis.solve import NewtonOptions
 
 from fibrotaxis.verification.ode import TIGHT
 from fibrotaxis.verification.solid_cases import StaticSolid, _affine, _everywhere, _material
