@@ -6,7 +6,7 @@ import ufl
 
 from fibrotaxis import verification as V
 from fibrotaxis.time.genalpha import jwh_parameters
-from fibrotaxis.solve.solver import NewtonOptions, NewtonSolver
+from fibrotaxis.solve import NewtonOptions, NewtonSolver
 from fibrotaxis.time.stepping import step
 
 DTS = [0.1, 0.05, 0.025]
@@ -83,28 +83,6 @@ def test_failed_solve_restores_the_state_and_reports():
     assert osc.ga.t == 0.0
 
 
-def test_per_field_convergence_is_reported():
-    osc = V.Oscillator(0.1, 0.5)
-    result = step(osc.ga, osc.solver)
-    assert result.converged and set(result.residuals) == {"0", "1"}
-    assert result.iterations == 1 and max(result.residuals.values()) < 1e-12
-
-
-def test_paper_tolerances_per_field():
-    """rtol on each field separately: a field far from converged keeps Newton going even when
-    another is at round-off (a norm over all fields would stop)."""
-    osc = V.Oscillator(0.1, 0.5)
-    q = ufl.TestFunctions(osc.W)
-    # a nonlinear second field: Newton needs several iterations for it alone
-    F = (ufl.split(osc.ga.y)[0] - 1.0) * q[0] * ufl.dx \
-        + (ufl.exp(ufl.split(osc.ga.y)[1]) - 50.0) * q[1] * ufl.dx
-    solver = NewtonSolver(F, osc.ga.y, options=NewtonOptions(rtol=1e-8, atol=1e-300, stol=0.0,
-                                                             prefix="perfield_"))
-    result = solver.solve()
-    assert result.converged and result.iterations > 2
-    assert result.residuals["1"] < 1e-8 * result.initial_residuals["1"]
-
-
 @pytest.mark.parametrize("tracked", [True, False])
 def test_a_tracked_product_is_conserved_exactly(tracked):
     """ȧ = −a and ∂t(a b) = 0 (the shape of the ALE mass law ∂t(J c) = 0): with the product
@@ -136,56 +114,3 @@ def test_a_tracked_product_is_conserved_exactly(tracked):
         assert product == pytest.approx(1.0, abs=1e-12)
     else:
         assert abs(product - 1.0) > 1e-4
-
-
-def test_solver_defaults_do_not_leak_into_the_next_solver():
-    """Two solvers under one prefix with different defaults (here the Krylov method; the
-    channel scenes change the line search the same way) each get their own: our defaults leave
-    the PETSc options database once the SNES has read them. A user's option there still wins."""
-    from petsc4py import PETSc
-    osc = V.Oscillator(0.1, 0.5)
-    F = osc.ga.residual(lambda Y, Yd: sum(ufl.inner(y, q) for y, q in
-                                          zip(Y, ufl.TestFunctions(osc.W))) * ufl.dx)
-
-    def ksp_type(**petsc):
-        options = NewtonOptions(prefix="leak_")
-        options.petsc.update(petsc)
-        return NewtonSolver(F, osc.ga.y, options=options).snes.getKSP().getType()
-
-    assert ksp_type(ksp_type="gmres") == "gmres"
-    assert ksp_type() == "preonly"
-    assert not PETSc.Options().hasName("leak_ksp_type")
-    PETSc.Options()["leak_ksp_type"] = "cg"
-    try:
-        assert ksp_type(ksp_type="gmres") == "cg"
-    finally:
-        PETSc.Options().delValue("leak_ksp_type")
-
-
-@pytest.mark.parametrize("u0", [1.0, 3.0])
-def test_a_failed_full_step_solve_is_redone_with_backtracking(u0):
-    """atan(u) = 0: full Newton steps converge from |u0| < 1.39 and diverge beyond (the
-    iterates alternate and grow until the Jacobian 1/(1 + u²) underflows and the LU fails);
-    the backtracking retry then converges from the same start, on a fresh factorisation.
-    Without the fallback the solve from 3 fails; from 1 no retry is needed."""
-    from dolfinx import fem, mesh as dmesh
-    from mpi4py import MPI
-
-    from fibrotaxis import compat
-    V = compat.function_space(dmesh.create_unit_interval(MPI.COMM_SELF, 2), "DG", 0)
-    u = fem.Function(V)
-    F = ufl.atan(u) * ufl.TestFunction(V) * ufl.dx
-
-    def solve(**kw):
-        u.x.array[:] = u0
-        solver = NewtonSolver(F, u, options=NewtonOptions(rtol=1e-10, atol=1e-12, stol=0.0,
-                                                          max_it=15, prefix="atan_", **kw))
-        return solver.solve()
-    result = solve()
-    assert result.converged and np.allclose(u.x.array, 0.0, atol=1e-10)
-    plain = solve(fallback_linesearch=None)
-    assert plain.converged == (u0 < 1.39)
-    if u0 > 1.39:
-        assert result.iterations > plain.iterations   # the failed try's are counted too
-    else:
-        assert result.iterations == plain.iterations

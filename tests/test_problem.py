@@ -1,15 +1,12 @@
-"""The problem's composition: fields by name in the blocks' order, the index sets a PETSc
-fieldsplit needs, and the residual as the sum of the used blocks' terms."""
-
-import re
+"""The problem's composition: fields by name in the blocks' order, the residual as the sum of
+the used blocks' terms, and the linear solver its numerics set up (the fieldsplit blocks and
+Schur complements against LU; the solver's own parts are tests/test_solve.py's)."""
 
 import numpy as np
 import pytest
 from mpi4py import MPI
 
 from fibrotaxis import blocks, problem as P, scene
-from fibrotaxis.solve.solver import split_index_sets
-from blocktools import assert_field_forms_are_their_blocks
 from meshtools import COARSE
 
 
@@ -33,47 +30,6 @@ def test_named_values_refuse_unknown_fields(fig3):
     assert set(Y) == {"v", "p", "c", "mu", "u"} and Y.c is Y["c"]
     with pytest.raises(AttributeError, match="no field 'T'.*v, p, c, mu, u"):
         Y.T
-
-
-def test_index_sets_partition_the_owned_dofs(fig3):
-    """The fieldsplit blocks, one per field or grouped, cover each owned dof once."""
-    W = fig3.fields.W
-    n_owned = W.dofmap.index_map.size_local
-    first = W.dofmap.index_map.local_range[0]
-    for groups in (None, [["v", "p"], ["c", "mu"], ["u"]]):
-        sets = split_index_sets(fig3.fields.owned_dofs(), groups, first, MPI.COMM_SELF)
-        indices = np.concatenate([s.getIndices() for s in sets.values()])
-        assert len(indices) == n_owned and len(np.unique(indices)) == n_owned
-        assert indices.min() == first and indices.max() == first + n_owned - 1
-    assert list(sets) == ["v_p", "c_mu", "u"]
-    sizes = {name: s.getSize() for name, s in
-             split_index_sets(fig3.fields.owned_dofs(), None, first, MPI.COMM_SELF).items()}
-    assert list(sizes) == list(fig3.fields.names)
-    assert sizes["c"] == sizes["mu"] == sizes["p"] and sizes["v"] == sizes["u"]   # P1, P2 pairs
-
-
-def test_a_vector_fields_components_are_consecutive_dofs(fig3):
-    """The solver gives a vector field's blocks its components as block size (nodal AMG):
-    in the mixed space the d components of each node are consecutive dofs, component 0
-    first; a field whose are not is refused."""
-    assert fig3.fields.components() == {"v": 2, "p": 1, "c": 1, "mu": 1, "u": 2}
-    for i, name in enumerate(fig3.fields.names):
-        V, dofs = fig3.fields.W.sub(i).collapse()
-        bs = V.dofmap.index_map_bs
-        nodes = np.asarray(dofs).reshape(-1, bs)
-        assert bs == fig3.fields.components()[name]
-        assert (nodes == nodes[:, :1] + np.arange(bs)).all()
-    owned = fig3.fields.owned_dofs()
-    sets = split_index_sets(owned, [["v"], ["u", "p"]], 0, MPI.COMM_SELF, fig3.fields.components())
-    assert sets["v"].getBlockSize() == 2 and sets["u_p"].getBlockSize() == 1
-    with pytest.raises(ValueError, match="components of field 'v' are not consecutive"):
-        split_index_sets({"v": owned["v"][1:-1]}, [["v"]], 0, MPI.COMM_SELF, {"v": 2})
-
-
-def test_a_fields_form_on_its_own_space_is_its_block_of_the_whole_space(fig3):
-    """The complements' forms on their field's own space, assembled there, are their blocks
-    of the mixed space (`blocktools`; on two ranks in tests/parallel)."""
-    assert_field_forms_are_their_blocks(fig3)
 
 
 def _start_up(overrides=None):
@@ -149,7 +105,7 @@ def test_the_pressure_by_its_schur_complement_gives_the_lu_solution(lu_start_up)
     # still ours after several Jacobians (PETSc's options would make it BoomerAMG on A11)
     assert complement.getPC().getType() == "python"
     # no empty row where the solid pins p: an empty row corrupts BoomerAMG's set-up
-    for A in solver._approximations[0][1].getPythonContext().matrices:
+    for A in solver.complements.by_block["v_p_u"].getPythonContext().matrices:
         assert np.abs(A.getDiagonal().array).min() > 0
     assert 5 < _gmres_per_newton(solver) < 40
     assert _same_end(end, lu_start_up)
@@ -168,7 +124,7 @@ def test_the_velocity_by_its_schur_complement_gives_the_lu_solution(lu_start_up)
     a00 = solver.snes.getKSP().getPC().getFieldSplitSubKSP()[0].getPC().getFieldSplitSubKSP()[0]
     u_solve, complement = a00.getPC().getFieldSplitSubKSP()
     assert u_solve.getPC().getType() == complement.getPC().getType() == "hypre"
-    ours = solver._complements["v_u"]
+    ours = solver.complements.by_block["v_u"]
     assert complement.getOperators()[1].handle == ours.handle and ours.getBlockSize() == 2
     assert _gmres_per_newton(solver) < 60
     assert _same_end(end, lu_start_up)
@@ -210,7 +166,7 @@ def test_every_boomeramg_gets_the_coarsening_of_its_dimension(name, coarsening):
     prefix), hypre's default in 2D; a scene's own choice wins."""
     from fibrotaxis.blocks import Complement
     from fibrotaxis.problem import newton_options
-    from fibrotaxis.solve.solver import AMG_COARSENING
+    from fibrotaxis.solve import AMG_COARSENING
     complements = {"p": Complement((), after=("v",))}
     keys = {"numerics.linear_solver": "fieldsplit",
             "numerics.fieldsplit_schur": [[["v", "u"], ["p"]], [["u"], ["v"]], ["c", "mu"]]}
@@ -225,41 +181,6 @@ def test_every_boomeramg_gets_the_coarsening_of_its_dimension(name, coarsening):
                 k: AMG_COARSENING[expected].get(k) for k in AMG_COARSENING["hmis"]}, prefix
 
 
-def test_the_inverses_share_the_options_under_their_common_prefix(tmp_path):
-    """Options under <prefix>inverse_ reach every inverse's BoomerAMG, an inverse's own
-    (<prefix>inverse_<i>_) win, and the options database is left as it was."""
-    from petsc4py import PETSc
-    from fibrotaxis.solve.solver import SumOfInverses, _Matrices
-    n = 4
-    aij = lambda d: PETSc.Mat().createAIJ((n, n), csr=(  # noqa: E731
-        np.arange(n + 1, dtype=PETSc.IntType), np.arange(n, dtype=PETSc.IntType), d),
-        comm=MPI.COMM_SELF)
-    context = _Matrices(PETSc.Vec().createWithArray(np.ones(n), comm=MPI.COMM_SELF))
-    context.matrices = [aij(np.full(n, 2.0)), aij(np.full(n, 3.0))]
-    shell = PETSc.Mat().createPython((n, n), context, comm=MPI.COMM_SELF)
-    shell.setUp()
-    opts = PETSc.Options()
-    opts["tsi_inverse_pc_hypre_boomeramg_coarsen_type"] = "HMIS"
-    opts["tsi_inverse_1_pc_hypre_boomeramg_coarsen_type"] = "PMIS"
-    before = dict(opts.getAll())
-    pc = PETSc.PC().createPython(SumOfInverses(), comm=MPI.COMM_SELF)
-    pc.setOptionsPrefix("tsi_")
-    pc.setOperators(aij(np.full(n, 5.0)), shell)
-    pc.setUp()
-    assert dict(opts.getAll()) == before
-    y = shell.createVecLeft()
-    pc.apply(context.mode, y)                        # sets the inverses' BoomerAMG up
-    for i, expected in enumerate(("HMIS", "PMIS")):
-        path = tmp_path / f"inverse_{i}.txt"
-        viewer = PETSc.Viewer().createASCII(str(path), comm=MPI.COMM_SELF)
-        pc.getPythonContext().ksps[i].getPC().view(viewer)
-        viewer.destroy()
-        assert re.search(rf"Coarsen type\s+{expected}\n", path.read_text())
-    for name in ("tsi_inverse_pc_hypre_boomeramg_coarsen_type",
-                 "tsi_inverse_1_pc_hypre_boomeramg_coarsen_type"):
-        opts.delValue(name)
-
-
 def test_an_approximation_serves_only_the_split_it_assumes():
     """The velocity's complement is approximated with u eliminated first: where p is
     eliminated instead ([v, p] split as p then v) PETSc's selfp is used."""
@@ -270,51 +191,6 @@ def test_an_approximation_serves_only_the_split_it_assumes():
     options = newton_options(s, {"v": Complement((None,), after=("u",), kind="added")})
     assert options.fieldsplit_schur["v_p"] == (["p"], ["v"]) and options.fieldsplit_user == {}
     assert options.petsc["fieldsplit_v_p_u_fieldsplit_v_p_pc_fieldsplit_schur_precondition"] == "selfp"
-
-
-def test_the_sum_of_inverses_is_exact_on_the_constant_mode():
-    """SumOfInverses applies sum_i A_i^-1 x + z (z.x)/(z.S z): on diagonal A_i (which one
-    BoomerAMG cycle inverts exactly) the formula to round-off, so S z is mapped to z plus the
-    A_i^-1 S z; z is zero on the rows a condition holds."""
-    from petsc4py import PETSc
-    from fibrotaxis.solve.solver import SumOfInverses, _Matrices
-    n = 6
-    dense = 2 * np.eye(n) - np.eye(n, k=1) - np.eye(n, k=-1) + 0.1 * np.eye(n)
-    aij = lambda a: PETSc.Mat().createAIJ((n, n), csr=(  # noqa: E731
-        np.arange(0, n * n + 1, n, dtype=PETSc.IntType),
-        np.tile(np.arange(n, dtype=PETSc.IntType), n), a.ravel()), comm=MPI.COMM_SELF)
-    S = aij(dense)
-    diagonals = [np.linspace(1, 2, n), np.linspace(3, 1, n)]
-    z = np.ones(n)
-    z[0] = 0.0
-    context = _Matrices(PETSc.Vec().createWithArray(z.copy(), comm=MPI.COMM_SELF))
-    context.matrices = [aij(np.diag(d)) for d in diagonals]
-    shell = PETSc.Mat().createPython((n, n), context, comm=MPI.COMM_SELF)
-    shell.setUp()
-    pc = PETSc.PC().createPython(SumOfInverses(), comm=MPI.COMM_SELF)
-    pc.setOperators(S, shell)
-    pc.setUp()
-    x = np.random.default_rng(1).standard_normal(n)
-    y = S.createVecLeft()
-    pc.apply(PETSc.Vec().createWithArray(x, comm=MPI.COMM_SELF), y)
-    expected = sum(x / d for d in diagonals) + z * (z @ x) / (z @ dense @ z)
-    assert np.allclose(y.array, expected, rtol=1e-12, atol=1e-12)
-
-
-def test_a_failed_solve_leaves_the_blocks_in_place():
-    """A failed Newton solve resets the preconditioner (a failed factorisation must not be
-    reused); the fieldsplit blocks are set again, so that the next solve works (PETSc's reset
-    drops them: its set-up would then stop, "must have at least two fields")."""
-    s = scene.load("fig3", {**COARSE, "numerics.eps": 40e-6,
-                            "numerics.linear_solver": "fieldsplit"})
-    p = P.build(s, MPI.COMM_SELF)
-    P.set_initial_state(p)
-    solver = P.newton_solver(p)
-    start = p.y.x.array.copy()
-    p.y.x.array[:] = np.nan
-    assert not solver.solve().converged
-    p.y.x.array[:] = start
-    assert solver.solve().converged
 
 
 @pytest.mark.parametrize("pairs, message", [

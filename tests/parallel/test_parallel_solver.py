@@ -8,7 +8,7 @@ from mpi4py import MPI
 from fibrotaxis import problem as P, scene, verification as V
 from blocktools import assert_field_forms_are_their_blocks
 from meshtools import COARSE
-from test_solver import exponential_solve
+from test_solve import exponential_solve
 
 pytestmark = pytest.mark.skipif(MPI.COMM_WORLD.size < 2, reason="needs mpirun -n 2 or more")
 
