@@ -18,7 +18,7 @@ import sys
 
 import numpy as np
 
-from fibrotaxis.analysis import figures as F
+from fibrotaxis.analysis import figure_data as D, figures as F
 from fibrotaxis.studies import reproduce as R
 
 
@@ -28,15 +28,15 @@ def mechanism(figure: str, doc: str, argv=None) -> int:
     plan = R.plan(args, figure)
     run = R.execute_one(plan, args.jobs)
     F.mechanism_figure(run, args.out / f"{figure}.png")
-    hist = F.smoothed_history(run)
-    F.write_csv(args.out / f"{figure}.csv", hist)
+    hist = D.smoothed_history(run)
+    D.write_csv(args.out / f"{figure}.csv", hist)
     s, t = run.summary, hist["t_s"]
     late = t >= t[-1] / 2
     spread = max(float(np.nanmax(np.abs(a[late] - np.nanmean(a[late])) / np.nanmean(a[late])))
                  for a in (hist["alpha_L_avg_deg"], hist["alpha_R_avg_deg"])) * 100
-    L = F.geometry_um(run)[1]
+    L = D.geometry_um(run)[1]
     t_last, surface = run.point_sets("interface")[-1]
-    x_right = F.contact_points(run.point_sets("droplet")[-1][1], surface)[1]
+    x_right = D.contact_points(run.point_sets("droplet")[-1][1], surface)[1]
     v = s["velocity_um_per_s"]
     arrival = t_last + (L - x_right) / v if v > 0 else math.inf
     uy_L, uy_R = hist["uy_L_um"][-1], hist["uy_R_um"][-1]

@@ -13,7 +13,7 @@ import sys
 
 import numpy as np
 
-from fibrotaxis.analysis import figures as F
+from fibrotaxis.analysis import figure_data as D, figures as F
 from fibrotaxis.studies import reproduce as R
 
 
@@ -22,8 +22,8 @@ def main(argv=None) -> int:
     plan = R.plan(args, "fig4_durotaxis")
     run = R.execute_one(plan, args.jobs)
     F.durotaxis_figure(run, args.out / "fig4.png")
-    hist = F.smoothed_history(run)
-    F.write_csv(args.out / "fig4.csv", hist)
+    hist = D.smoothed_history(run)
+    D.write_csv(args.out / "fig4.csv", hist)
     t, v = hist["t_s"], hist["v_d_um_per_s"]
     thirds = [np.nanmean(v[(t >= a * t[-1]) & (t <= b * t[-1])]) for a, b in ((1 / 3, 2 / 3), (2 / 3, 1))]
     s = run.summary

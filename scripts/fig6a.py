@@ -14,7 +14,7 @@ import sys
 
 import numpy as np
 
-from fibrotaxis.analysis import figures as F
+from fibrotaxis.analysis import figure_data as D, figures as F
 from fibrotaxis.studies import reproduce as R
 
 THETA, BETA = "wetting.theta_deg", "fibers.beta_deg"
@@ -34,7 +34,7 @@ def main(argv=None) -> int:
     v = np.array([r["velocity_um_per_s"] for r in done], dtype=float)
     failed = [(r[THETA], r[BETA]) for r in rows if r["status"] != "completed"]
     F.velocity_diagram(theta, beta, v, args.out / "fig6a.png", failed)
-    F.write_csv(args.out / "fig6a.csv", {"theta_deg": theta, "beta_deg": beta, "v_um_per_s": v})
+    D.write_csv(args.out / "fig6a.csv", {"theta_deg": theta, "beta_deg": beta, "v_um_per_s": v})
     if not done:
         sys.exit("no run completed")
     vmax = np.abs(v).max()

@@ -12,7 +12,7 @@ import sys
 
 import numpy as np
 
-from fibrotaxis.analysis import figures as F
+from fibrotaxis.analysis import figure_data as D, figures as F
 from fibrotaxis.studies import reproduce as R
 
 K1 = "fibers.k1"
@@ -34,7 +34,7 @@ def main(argv=None) -> int:
     v = np.array([r["velocity_um_per_s"] for r in done])
     F.sweep_curve(k1, v, args.out / "fig6b.png", "$k_1$ [kPa]", "velocity against anisotropy strength",
                   failed=[r[K1] / 1e3 for r in rows if r["status"] != "completed"])
-    F.write_csv(args.out / "fig6b.csv", {"k1_kPa": k1, "v_um_per_s": v})
+    D.write_csv(args.out / "fig6b.csv", {"k1_kPa": k1, "v_um_per_s": v})
     fmt = lambda r: f"{r['velocity_um_per_s']:.3g}" if r else "not run"
     low, high, zero = at(rows, K1, 1e3), at(rows, K1, 6e3), at(rows, K1, 0.0)
     top = max(done, key=lambda r: r[K1]) if done else None

@@ -16,7 +16,7 @@ import sys
 import numpy as np
 
 from fig6b import at
-from fibrotaxis.analysis import figures as F
+from fibrotaxis.analysis import figure_data as D, figures as F
 from fibrotaxis.studies import reproduce as R
 
 E = "solid.E"
@@ -34,7 +34,7 @@ def main(argv=None) -> int:
     F.sweep_curve(zeta, v, args.out / "fig6c.png", r"elastocapillary number $\zeta$",
                   "velocity against the elastocapillary number", logx=True,
                   failed=[r["zeta"] for r in rows if r["status"] != "completed"])
-    F.write_csv(args.out / "fig6c.csv", {"E_Pa": [r[E] for r in done], "zeta": zeta,
+    D.write_csv(args.out / "fig6c.csv", {"E_Pa": [r[E] for r in done], "zeta": zeta,
                                          "v_um_per_s": v})
     quoted = {z: at(rows, E, modulus) for z, modulus in QUOTED.items()}
     runs = plan.runs()

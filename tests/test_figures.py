@@ -1,7 +1,9 @@
-"""The figures drawn from run folders (fibrotaxis.analysis.figures, fibrotaxis.analysis.rundata): on a synthetic
-folder whose droplet is an exact circular cap on a bumped surface, the drawn polygon has the
-cap's area, the contact lines are found where the cap meets the surface, the smoothing
-recovers known velocities, and every figure and `fibrotaxis plot` write their pictures."""
+"""The figures drawn from run folders (fibrotaxis.analysis: rundata, figure_data, figures,
+pictures): on a synthetic folder whose droplet is an exact circular cap on a bumped surface,
+the drawn polygon has the cap's area, the contact lines are found where the cap meets the
+surface, the smoothing recovers known velocities, and every figure and `fibrotaxis plot` write
+their pictures; a stopped run's folder draws what it holds and says what it could not, without
+an exception or a warning."""
 
 import csv
 import math
@@ -10,9 +12,10 @@ import numpy as np
 import pytest
 import tomli_w
 
-from fibrotaxis.analysis import figures as F
-from fibrotaxis.cli import main as cli
+from fibrotaxis.analysis import figure_data as D, figures as F
+from fibrotaxis.analysis.pictures import plot_run
 from fibrotaxis.analysis.rundata import RunData, moving_average, windowed_slope
+from fibrotaxis.cli import main as cli
 
 H, L, EPS = 50.0, 1000.0, 20.0           # µm
 R, THETA, XC = 160.0, math.radians(105), 300.0
@@ -76,13 +79,13 @@ def folder(tmp_path_factory):
 def test_the_drawn_droplet_is_the_cap(folder):
     run = RunData(folder)
     (_, outline), (_, surface) = run.point_sets("droplet")[0], run.point_sets("interface")[0]
-    poly = F.outline_polygon(outline, surface)
+    poly = D.outline_polygon(outline, surface)
     x, y = poly[:, 0], poly[:, 1]
     area = 0.5 * abs(np.dot(x[:-1], y[1:]) - np.dot(x[1:], y[:-1]))
     # 400 chords of a 160 µm circle: the polygon's area falls short by ~(2π/400)²/6 relative;
     # the surface bumps under the base add < 0.1 %
     assert area == pytest.approx(_cap_area(), rel=2e-3)
-    xl, xr = F.contact_points(outline, surface)
+    xl, xr = D.contact_points(outline, surface)
     half_base = R * math.sin(THETA)
     spacing = 2 * R * math.pi / 400
     assert xl == pytest.approx(XC - half_base, abs=spacing) and xr == pytest.approx(XC + half_base, abs=spacing)
@@ -115,3 +118,72 @@ def test_every_figure_and_fibrotaxis_plot_draw(folder, tmp_path, capsys):
     assert cli(["plot", str(folder)]) == 0
     assert "history.png, droplet.png" in capsys.readouterr().out
     assert cli(["plot", str(tmp_path)]) == 2           # not a run folder: a clear error
+
+
+
+def _write_sets(path, header: str, sets) -> None:
+    """(t, points) pairs as a point-set CSV (header only when there are none)."""
+    rows = [np.column_stack([np.full(len(p), t), p]) for t, p in sets]
+    np.savetxt(path, np.vstack(rows) if rows else np.empty((0, header.count(",") + 1)),
+               delimiter=",", header=header, comments="", fmt="%.8g")
+
+
+def _stopped_copy(folder, out, rows: int, profiles: int, droplet: str, status: str | None):
+    """`folder` cut down to a stopped run's: its first `rows` steps and `profiles` field
+    outputs, the droplet's outline "whole" or "gone" (only the points under the wetted base
+    left), and the summary of `status` (None: killed, no
+    summary, the last row cut short)."""
+    out.mkdir()
+    (out / "scene.toml").write_text((folder / "scene.toml").read_text())
+    lines = (folder / "timeseries.csv").read_text().splitlines()
+    cut = [] if status is not None else [lines[rows + 1][:9]]
+    (out / "timeseries.csv").write_text("\n".join(lines[:rows + 1] + cut) + "\n")
+    run = RunData(folder)
+    _write_sets(out / "interface.csv", "t_s,X_um,x_um,y_um,uy_um", run.point_sets("interface")[:profiles])
+    keep = {"whole": lambda p: p[:, 1] > 0, "gone": lambda p: p[:, 1] < H}[droplet]
+    _write_sets(out / "droplet.csv", "t_s,x_um,y_um",
+                [(t, p[keep(p)]) for t, p in run.point_sets("droplet")[:profiles]])
+    if status is not None:
+        (out / "summary.json").write_text(f'{{"status": "{status}"}}')
+    return out
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize("rows, profiles, droplet, status, drawn, notes", [
+    (0, 0, "whole", "stopped: Newton failed at the first step", [], []),
+    (1, 1, "whole", "stopped: Newton failed", ["history.png", "droplet.png"], ["$v_d$"]),
+    (40, 2, "whole", "stopped: the solid collapsed", ["history.png", "droplet.png"], []),
+    (40, 2, "gone", "completed", ["history.png", "droplet.png"],
+     ["the droplet", "(A) left ridge, u ×10", "(A) right ridge, u ×10",
+      "the droplet", "(B) left ridge, u ×10", "(B) right ridge, u ×10"]),
+    (40, 0, "whole", None, ["history.png"], []),
+])
+def test_a_stopped_run_draws_what_it_holds(folder, tmp_path, monkeypatch, rows, profiles,
+                                           droplet, status, drawn, notes):
+    said = []
+    monkeypatch.setattr(F, "not_drawn", lambda ax, what, reason: said.append((what, reason)))
+    out = _stopped_copy(folder, tmp_path / "run", rows, profiles, droplet, status)
+    assert [p.name for p in plot_run(out)] == drawn
+    assert [what for what, _ in said] == notes and all(reason for _, reason in said)
+    assert RunData(out).steps == rows
+
+
+@pytest.mark.filterwarnings("error")
+def test_the_figures_of_a_run_without_profiles_say_so(folder, tmp_path, monkeypatch):
+    said = []
+    monkeypatch.setattr(F, "not_drawn", lambda ax, what, reason: said.append(what))
+    run = RunData(_stopped_copy(folder, tmp_path / "run", 10, 0, "whole", "stopped: wall limit"))
+    F.mechanism_figure(run, tmp_path / "m.png")
+    F.durotaxis_figure(run, tmp_path / "d.png")
+    F.ridges_figure([("a", run)], tmp_path / "r.png")
+    assert said == ["(A) the layer and the droplet", "(B) the layer and the droplet", "$u_y$",
+                    "(A) the layer and the droplet", "$u_y$", "a: the ridges", "a: the ridges"]
+
+
+def test_a_refused_run_has_nothing_to_draw(folder, tmp_path, capsys):
+    out = tmp_path / "refused"
+    out.mkdir()
+    (out / "scene.toml").write_text((folder / "scene.toml").read_text())
+    assert plot_run(out) == [] and RunData(out).series() == {}
+    assert cli(["plot", str(out)]) == 0
+    assert "nothing to draw" in capsys.readouterr().out

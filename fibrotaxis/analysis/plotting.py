@@ -1,4 +1,5 @@
-"""Pictures (pyvista, off-screen). Reads the state, never changes it."""
+"""Pictures of a mesh and of a state (pyvista, off-screen). Reads the state, never changes it;
+the figures drawn from a run's files are `figures`'."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import numpy as np
 from fibrotaxis import compat  # first: loads VTK before dolfinx (see compat)
 from fibrotaxis.meshes import tags as T
 
-__all__ = ["mesh_picture", "final_state_picture", "run_pictures"]
+__all__ = ["mesh_picture", "final_state_picture"]
 
 # headless: render through EGL (Mesa), never an X server (see the README's set-up notes)
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
@@ -111,13 +112,32 @@ def _state_grid(problem):
     return grid
 
 
-def final_state_picture(problem, path, magnify: float = 1.0, fibers=()) -> Path | None:
+#: a horizontal colour bar over the picture's top, its tick labels above it
+_BAR = dict(vertical=False, width=0.3, height=0.06, position_y=0.86, n_labels=5, fmt="%.3g",
+            label_font_size=18, color="black")
+
+
+def _colour_bar(plotter, key: str, title: str) -> None:
+    """The title of the bar `key` (the last mesh's) written left of the bar: VTK writes it
+    among the tick labels."""
+    bar = plotter.scalar_bars[key]
+    bar.SetTitle("")
+    x, y = bar.GetPositionCoordinate().GetValue()[:2]
+    text = plotter.add_text(title, position=(x - 0.025, y + 0.3 * _BAR["height"]), viewport=True,
+                            font_size=12, color="black")
+    text.GetTextProperty().SetJustificationToRight()
+    text.GetTextProperty().SetVerticalJustificationToCentered()
+
+
+def final_state_picture(problem, path, magnify: float = 1.0, fibers=(),
+                        status: str = "completed") -> Path | None:
     """The state of a run on its deformed mesh: displaced by `magnify` × u (default: true
     scale; magnifying the whole picture would make the c = 1/2 line overhang a high ridge: the
     ridges are drawn magnified in droplet.png's insets, solid only), the fluid coloured by c (2D),
     the solid by u_y, the c = 1/2 iso-line (3D: iso-surface, seen obliquely), the fiber
-    directions as arrows. Collective: every rank hands its cells to rank 0, which draws (the
-    path there, None elsewhere)."""
+    directions as arrows, the run's `status` in the title unless "completed". Unlit, so that
+    each colour is its value's. Collective: every rank hands its cells to rank 0, which draws
+    (the path there, None elsewhere)."""
     import pyvista
 
     grid = _state_grid(problem)
@@ -130,51 +150,51 @@ def final_state_picture(problem, path, magnify: float = 1.0, fibers=()) -> Path 
     tag = grid.cell_data["tag"]
     plotter = pyvista.Plotter(off_screen=True, window_size=(1800, 900))
     fluid = grid.extract_cells(np.flatnonzero(tag == T.FLUID))
-    bar = dict(vertical=False, width=0.35, height=0.05, position_y=0.9)
     if d == 2:
-        plotter.add_mesh(fluid, scalars="c", cmap="Blues", clim=[0, 1], show_scalar_bar=True,
-                         scalar_bar_args=dict(bar, title="c", position_x=0.08))
+        plotter.add_mesh(fluid, scalars="c", cmap="Blues", clim=[0, 1], lighting=False,
+                         scalar_bar_args=dict(_BAR, title="c", position_x=0.1))
+        _colour_bar(plotter, "c", "c")
     if problem.scene.uses("solid"):
         solid = grid.extract_cells(np.flatnonzero(tag == T.SOLID))
-        plotter.add_mesh(solid, scalars="u_y", cmap="coolwarm", show_scalar_bar=True,
-                         scalar_bar_args=dict(bar, title="u_y [um]" + (
-                             f" (drawn x{magnify:g})" if magnify != 1 else ""),
-                                              position_x=0.55))
+        top = float(np.abs(solid.point_data["u_y"]).max()) or 1.0   # white at u_y = 0
+        plotter.add_mesh(solid, scalars="u_y", cmap="coolwarm", clim=[-top, top], lighting=False,
+                         scalar_bar_args=dict(_BAR, title="u_y", position_x=0.62))
+        _colour_bar(plotter, "u_y", "u_y [µm]" + (f" (drawn ×{magnify:g})" if magnify != 1 else ""))
     # 3D: the droplet's c = 1/2 surface over the solid (a half domain shows its section)
     plotter.add_mesh(fluid.contour([0.5], scalars="c"), **(
         dict(color="black", line_width=3) if d == 2 else dict(color="#6baed6", opacity=0.85)))
-    spec = problem.meshdata.spec
-    for direction in fibers:
-        start = np.array([0.05 * spec.box[0], 0.5 * spec.solid_thickness, 0.0])
-        vec = np.zeros(3)
-        vec[:d] = direction[:d]
-        plotter.add_mesh(pyvista.Arrow(start=start, direction=vec,
-                                       scale=0.6 * spec.solid_thickness / max(abs(vec[1]), 0.3)),
-                         color="black")
+    _fiber_arrows(plotter, problem.meshdata.spec, fibers, d)
     t_s = problem.ga.t * problem.dimless.time
-    plotter.add_text(f"{problem.scene.name}: t = {t_s:.4g} s", font_size=10)
-    if d == 2:
-        plotter.view_xy()
-        plotter.camera.tight(padding=0.02)
-    else:  # from above the +z side, y up: a half domain shows its section by the mid-plane
-        centre = np.array(spec.box) / 2
-        centre[1] = spec.solid_thickness
-        size = max(spec.box)
-        plotter.camera_position = [tuple(centre + size * np.array([0.35, 0.7, 1.1])),
-                                   tuple(centre), (0.0, 1.0, 0.0)]
+    plotter.add_text(f"{problem.scene.name}: t = {t_s:.4g} s" + (
+        "" if status == "completed" else f" (run {status})"), position=(12, 860), font_size=11)
+    _camera(plotter, problem.meshdata.spec, d)
     path = Path(path)
     plotter.screenshot(str(path))
     plotter.close()
     return path
 
 
-def run_pictures(problem, out: Path) -> None:
-    """The pictures of a run's output folder (collective): for a droplet run final.png from the
-    state itself, then those drawn from its files (`figures.plot_run`, as `fibrotaxis plot`
-    redraws them; rank 0, after the collective part)."""
-    from fibrotaxis.analysis.figures import plot_run
-    if problem.scene["geometry"]["kind"] != "turek_hron":
-        final_state_picture(problem, Path(out) / "final.png",
-                            fibers=[f.direction for f in problem.dimless.fibers])
-    if problem.mesh.comm.rank == 0:
-        plot_run(out)
+def _fiber_arrows(plotter, spec, fibers, d: int) -> None:
+    """One arrow per fiber family, in the layer near its left end."""
+    import pyvista
+    for direction in fibers:
+        start = np.array([0.05 * spec.box[0], 0.5 * spec.solid_thickness, 0.0])
+        vec = np.zeros(3)
+        vec[:d] = direction[:d]
+        plotter.add_mesh(pyvista.Arrow(start=start, direction=vec,
+                                       scale=0.6 * spec.solid_thickness / max(abs(vec[1]), 0.3)),
+                         color="black", lighting=False)
+
+
+def _camera(plotter, spec, d: int) -> None:
+    """2D: the whole box, square on; 3D: from above the +z side, y up (a half domain shows its
+    section by the mid-plane)."""
+    if d == 2:
+        plotter.view_xy()
+        plotter.camera.tight(padding=0.02)
+        return
+    centre = np.array(spec.box) / 2
+    centre[1] = spec.solid_thickness
+    size = max(spec.box)
+    plotter.camera_position = [tuple(centre + size * np.array([0.35, 0.7, 1.1])),
+                               tuple(centre), (0.0, 1.0, 0.0)]

@@ -38,20 +38,32 @@ class RunData:
         return "running or killed" if self.summary is None else self.summary["status"]
 
     def series(self) -> dict[str, np.ndarray]:
-        """timeseries.csv, one array per column (empty arrays for a run without steps)."""
-        with open(self.folder / "timeseries.csv", newline="") as f:
+        """timeseries.csv, one array per column (empty arrays for a run without steps; no
+        columns for a run stopped before it began). A row cut short (a run killed while
+        writing it) is left out."""
+        path = self.folder / "timeseries.csv"
+        if not path.is_file():
+            return {}
+        with open(path, newline="") as f:
             rows = list(csv.reader(f))
-        return {name: np.array([float(r[i]) for r in rows[1:]]) for i, name in enumerate(rows[0])}
+        if not rows:
+            return {}
+        whole = [r for r in rows[1:] if len(r) == len(rows[0]) and all(r)]
+        return {name: np.array([float(r[i]) for r in whole]) for i, name in enumerate(rows[0])}
+
+    @property
+    def steps(self) -> int:
+        """The accepted steps timeseries.csv records."""
+        return len(self.series().get("t_s", ()))
 
     def point_sets(self, which: str = "interface") -> list[tuple[float, np.ndarray]]:
         """interface.csv (the solid surface: X, x, y, u_y) or droplet.csv (the c = 1/2 line: x,
         y) as (t [s], points [µm]) at each field-output time, in time order."""
         path = self.folder / f"{which}.csv"
-        if not path.is_file():
+        lines = path.read_text().splitlines()[1:] if path.is_file() else []
+        if not lines:       # a run stopped before its first output writes only the header
             return []
-        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        if data.size == 0:
-            return []
+        data = np.loadtxt(lines, delimiter=",", ndmin=2)
         times, start = np.unique(data[:, 0], return_index=True)
         return [(float(t), data[data[:, 0] == t, 1:]) for t in times[np.argsort(start)]]
 
