@@ -17,10 +17,10 @@ $(VENV)/.installed: pyproject.toml .ci/setup
 
 # Fig. 3 for 3 s with error-controlled steps (tol 1e-2) and eps = 40 um (Cn = 0.25), on the
 # medium mesh (h = eps/3: on the coarse one the contact lines pin). Its cost and error:
-# docs/results.md.
+# docs/studies/error-and-run-time.md.
 RUN_SETTINGS := --set numerics.eps=40e-6 --set numerics.time_tolerance=1e-2 --set numerics.follow_interface=false
 run: setup
-	$(VENV)/bin/fibrotaxis run fig3 --resolution medium $(RUN_SETTINGS) --t-end 3 --out $(OUT)/fig3
+	$(VENV)/bin/fibrotaxis run fig3 --resolution medium $(RUN_SETTINGS) --t-end 3 --out $(OUT)/fig3 --overwrite
 
 test: setup
 	$(PY) -m pytest -q -n 2 -m "not slow"

@@ -11,7 +11,7 @@ SOURCES = [p for d in ("fibrotaxis", "forms", "meshes") for p in sorted((ROOT / 
 
 #: the stages, lowest first: a module may import its own stage and the ones before it. "" is the
 #: package root, whose __init__ imports nothing eagerly (its API loads on first use).
-STAGES = (("", "compat", "geometry", "scenes"), ("forms", "meshes"), ("solve",), ("time",), ("blocks",),
+STAGES = (("", "compat", "geometry", "flags", "scenes"), ("forms", "meshes"), ("solve",), ("time",), ("blocks",),
           ("scene",), ("parameters",), ("analysis",), ("problem",), ("run",),
           ("studies", "verification"), ("cli",))
 RANK = {name: i for i, names in enumerate(STAGES) for name in names}
