@@ -17,7 +17,7 @@ __all__ = ["Cap", "cap_extent", "cap_on_plane", "cap_size", "relaxed_radius", "r
            "RELAXATION_SAMPLES"]
 
 #: interface widths per mesh size at the interface, per preset (refinement ratio 1.5, then
-#: 4/3): the droplet's velocity converges from "finest" on (docs/results.md, "Convergence in h")
+#: 4/3): the droplet's velocity converges from "finest" on (docs/studies/convergence.md#convergence-in-h)
 RESOLUTIONS = {"coarse": 2.0, "medium": 3.0, "fine": 4.5, "finest": 6.0}
 #: the rule enforced for any mesh: h_interface <= eps / MIN_POINTS_PER_EPS. The 10 %–90 % width
 #: of the equilibrium profile c = (1 + tanh(2 x / eps)) / 2 is 1.1 eps, so this keeps at least

@@ -35,7 +35,7 @@ def cauchy_stress(v, p, viscosity, ale, extra=None):
 
 #: δ of the shifted pressure Laplacian L_p + δ M (lengths in R): it lifts the Neumann
 #: Laplacian's constant null space; the preconditioned spectrum is the same for δ <= 0.1
-#: (docs/results.md, "The pressure's Schur complement")
+#: (docs/studies/block-preconditioning.md#the-pressures-schur-complement)
 LAPLACIAN_SHIFT = 1e-2
 
 

@@ -84,5 +84,5 @@ def liquid_indicator(c):
     width), without the phase dissolved in the gas. The Cahn–Hilliard bulk phases shift by
     O(Cn) from 0 and 1 (Gibbs–Thomson), so weighting by c itself counts a droplet's dissolved
     mass at the centroid of the gas: a droplet near a wall then "moves" toward the box centre
-    while it dissolves (docs/results.md, "The droplet centroid")."""
+    while it dissolves (docs/studies/wall-condition.md#the-droplet-centroid)."""
     return ufl.max_value(ufl.min_value(2.0 * c - 0.5, 1.0), 0.0)

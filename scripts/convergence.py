@@ -37,7 +37,7 @@ from fibrotaxis.run.record import mean_velocity
 from fibrotaxis.run.driver import run_scene
 
 QUIET = ["outputs.fields=false", "outputs.pictures=false"]
-#: fig3 on the fine band over the droplet's path, as docs/results.md's studies were run (--set
+#: fig3 on the fine band over the droplet's path, as the studies of docs/studies/ were run (--set
 #: numerics.follow_interface=true: the scene's default band)
 DEFAULTS = {"fig3": ["numerics.eps=40e-6", "numerics.follow_interface=false"],
             "rigid_droplet": ["numerics.M=2e-9", "droplet.theta0_deg=90"]}

@@ -9,14 +9,14 @@ scene's: GMRES with the nested Schur complements, no LU). The run is on the half
 z <= box[2]/2 (geometry.half_domain: half the dofs, the same solution as the whole box to the
 Newton tolerance, docs/numerics.md) unless --whole. Even the coarsest setting (eps = 80 um,
 h = eps/2: 170k dofs on the half domain) takes 2.2 GB and 120 s per start-up step (4-5 Newton
-iterations) on one core, 65 s on two ranks (LU: 6.4 GB, 181 s; docs/results.md), and its
+iterations) on one core, 65 s on two ranks (LU: 6.4 GB, 181 s; docs/studies/3d.md), and its
 contact lines pin; the smallest that moves is the medium mesh with the cap's band alone
 (--resolution medium --set 'droplet.path=[]': 363k dofs; its first steps take the scene's 100 us
-once the interpolated cap is relaxed, numerics.initial_relaxation: docs/results.md, "Fig. 2 on
-two ranks here"). And at eps = 80 um the droplet dissolves (the Cahn-Hilliard shrinkage,
+once the interpolated cap is relaxed, numerics.initial_relaxation:
+docs/studies/3d.md#fig-2-on-two-ranks-here). And at eps = 80 um the droplet dissolves (the Cahn-Hilliard shrinkage,
 fibrotaxis.parameters.dissolution: in this box, to leading order in Cn, it has no rest state above
 eps = 75 um; it loses 13 % of its volume at the paper's 20 um), receding on the right, where
-its ridge pins it least: it moves -x there, which is not fibrotaxis (docs/results.md). So the
+its ridge pins it least: it moves -x there, which is not fibrotaxis (docs/results.md#fig-2-3d). So the
 run is made only with --run (a bigger machine, --ranks K, or a cluster: docs/figures.md,
 "Fig. 2 on a SLURM cluster"); it then reports the direction, the two ridges, the velocity
 against the 2D section at the same setting (Fig. 3's 2D layer with Fig. 2's parameters, run

@@ -10,7 +10,7 @@ averages), writes fig3.csv (the time series drawn) and prints the text's claims 
 At the defaults (the paper's eps = 20 um, fine mesh following the droplet, 6 s) the droplet's
 right contact line comes within 1.5 eps of the right wall at about 5.1 s, after about 1.3 h with
 --ranks 2 on 2 cores, and the run ends there (`droplet.stop_at_wall`; nearer, the wall draws
-the droplet in and the steps collapse; docs/results.md, "Fig. 3 at the paper's settings").
+the droplet in and the steps collapse; docs/studies/figure-runs.md#fig-3).
 """
 
 import math

@@ -4,7 +4,7 @@
                             [--jobs N] [--ranks K] [--quick]
 
 Runs the fig6a scene at every point of its [sweep.grid] through Snakemake (finished runs are
-reused; on a cluster run scripts/workflow/Snakefile with the SLURM profile, docs/sweeps.md),
+reused; on a cluster run scripts/workflow/Snakefile with the SLURM profile, docs/figures.md),
 draws fig6a.png (circles at the runs over the interpolated velocity, the symmetry lines),
 writes fig6a.csv (one row per run) and checks the text's claims. --quick: two points, (120°,
 60°) and (120°, 120°), the antisymmetry pair.

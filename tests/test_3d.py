@@ -172,7 +172,7 @@ def _initial_rates(problem):
 def test_the_initial_relaxation_damps_the_fast_phase_field_modes_and_keeps_the_mass(unrelaxed, half):
     """The interpolated profile's mesh-scale part relaxes in microseconds under the phase field
     alone: on Fig. 2's coarse 3D mesh the first step's change of c went as Δt^0.6-0.9 and the
-    error control needed 1 µs steps (docs/results.md). `numerics.initial_relaxation` relaxes it
+    error control needed 1 µs steps (docs/studies/3d.md). `numerics.initial_relaxation` relaxes it
     before the first step: the initial diffusion rate falls (12.7x here, 30x for Fig. 2's first
     step), with the mass kept to round-off and the droplet where it was."""
     assert half.scene["numerics"]["initial_relaxation"] == 1e-4   # the scene's

@@ -100,7 +100,7 @@ def test_a_figure_scene_run_with_no_flags_resolves_its_contact_lines(name):
     """`fibrotaxis run fig3` as it stands: the fine preset at the paper's eps, where the
     velocity converges (no warning). The fine band follows the droplet in Figs. 3-5 and covers
     its path in Fig. 6 (6A's centre start needs the mirrored mesh; 6B and 6C ran on the path
-    band, docs/results.md), as the figure scripts run them."""
+    band, docs/studies/figure-runs.md), as the figure scripts run them."""
     from fibrotaxis import cli
     s = scene.load(name)
     assert s["numerics"]["resolution"] == "fine" and cli.contact_line_warning(s) is None

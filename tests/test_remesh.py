@@ -73,7 +73,7 @@ def test_a_run_that_remeshes_keeps_mass_and_motion(tmp_path, monkeypatch):
     energy by 1.2e-3 of it in all, and the droplet's start-up travel (the left-then-right
     transient of the first 0.05 s, on a mesh that pins at h = eps/2) is 3.1 um to -x against
     4.6 without remeshes: the bound is that remeshing after every step does not reverse or
-    double it. The motion over seconds is compared in docs/results.md."""
+    double it. The motion over seconds is compared in docs/studies/remeshing.md."""
     s = scene.load("fig3", dict(CHEAP, **{"numerics.remesh_margin": 0.005}))
     remeshed = run_scene(s, tmp_path / "remeshed", t_end_s=0.05, progress=False)
     monkeypatch.setattr(InterfaceFollower, "due", lambda self, problem: False)
@@ -132,8 +132,8 @@ def test_the_carried_phase_field_is_relaxed_so_the_first_step_error_shrinks_with
     mesh-scale part relaxes within any step, so without `remesh_relaxation` the first step's
     error estimate of c hardly shrinks with Δt (measured: 0.021, 0.018, 0.015 at 2, 0.5 and
     0.125 ms), and the controller shrank the step until it stopped seeing it (Fig. 3 at
-    ε = 40 µm, medium: from 59 to 0.8 ms in 25 redone attempts; docs/results.md, "The steps
-    after a remesh"). Relaxed for 100 µs first: 0.011, 0.0051, 0.0027."""
+    ε = 40 µm, medium: from 59 to 0.8 ms in 25 redone attempts;
+    docs/studies/remeshing.md#the-steps-after-a-remesh). Relaxed for 100 µs first: 0.011, 0.0051, 0.0027."""
     plain, relaxed = _first_step_errors(0.0), _first_step_errors(1e-4)
     assert all(a / b < 1.3 for a, b in zip(plain, plain[1:]))
     assert all(a / b > 1.5 for a, b in zip(relaxed, relaxed[1:]))

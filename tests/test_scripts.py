@@ -96,7 +96,7 @@ def test_compare_runs_finds_a_changed_number(tmp_path):
 def test_fig2s_2d_section_is_the_3d_scene_on_a_2d_layer():
     """`fig2.py --run` holds the 3D velocity against this 2D run: Fig. 2's physics (a user's
     --set included), its box's x-y section, ε, mesh and time stepping on Fig. 3's layer (the
-    section of docs/results.md, "Fig. 2 on two ranks here")."""
+    section of docs/studies/3d.md#fig-2-on-two-ranks-here)."""
     sys.path.insert(0, str(SCRIPTS))
     import fig2
     from fibrotaxis.studies import reproduce as R

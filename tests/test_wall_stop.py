@@ -1,6 +1,6 @@
 """A run ends, completed, when the droplet reaches the end of its layer (`droplet.stop_at_wall`):
-there the side wall draws the contact line in and the steps collapse (docs/results.md, "Fig. 3
-at the paper's settings, to the right end"), so the figure scenes stop where the paper's
+there the side wall draws the contact line in and the steps collapse (docs/studies/figure-runs.md#fig-3),
+so the figure scenes stop where the paper's
 droplet "reaches the right end".
 
 The case: a cap started at 105° on a rigid wall that wets at 60° spreads, its left contact line

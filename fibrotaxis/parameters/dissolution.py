@@ -14,7 +14,7 @@ with a₂(θ) = θ − sin θ cos θ and a₃(θ) = (π/3)(2 + cos θ)(1 − cos
 least value at r* = (B / (d a))^(1/(d+1)), B = V (d − 1) Cn / 24: a droplet whose V₀ is below it
 has no rest state and dissolves. The loss grows with Cn and with the box, and in 3D (curvature
 2/r, volume r³) far faster than in 2D. Sharp-interface, leading order in Cn; measured against the
-runs in docs/results.md ("Fig. 2 on two ranks here").
+runs in docs/studies/3d.md#fig-2-on-two-ranks-here.
 """
 
 from __future__ import annotations

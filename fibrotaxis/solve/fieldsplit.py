@@ -22,13 +22,13 @@ LU_OPTIONS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type
 
 
 #: BoomerAMG on a field of several components: coarsened by nodes (a node's components
-#: together) and interpolated as a vector (docs/results.md: on the velocity's complement
+#: together) and interpolated as a vector (docs/studies/block-preconditioning.md: on the velocity's complement
 #: 17 GMRES iterations per Newton iteration against 35 with the components coarsened apart)
 NODAL_AMG = {"pc_hypre_boomeramg_nodal_coarsen": 6, "pc_hypre_boomeramg_vec_interp_variant": 2}
 
 #: BoomerAMG's coarsening, by name: hypre's default (Falgout's classical coarsening), or HMIS
 #: with ext+i interpolation, at most 4 weights per row and strong threshold 0.5, hypre's advice
-#: for 3D, where the classical one builds dense coarse levels (docs/results.md: Fig. 2's
+#: for 3D, where the classical one builds dense coarse levels (docs/studies/3d.md: Fig. 2's
 #: coarsest half domain, the same GMRES iterations, the linear solves 2.0x faster, 13 % less
 #: memory; in 2D no gain, so the scenes' "auto" is HMIS in 3D only)
 AMG_COARSENING = {

@@ -318,7 +318,7 @@ class NewtonSolver:
     def destroy(self) -> None:
         """Free the PETSc objects now: the factorisation above all. A solver dropped without
         this keeps them (measured: 0.75 GB per rank at every remesh of Fig. 3 at 196k dofs, on
-        two ranks: 10 GB per rank by 4 s of its 6; docs/results.md, "Memory"). The solver is
+        two ranks: 10 GB per rank by 4 s of its 6; docs/studies/cost.md). The solver is
         unusable afterwards."""
         self.complements.destroy()
         P = self.snes.getJacobian()[1]

@@ -18,7 +18,7 @@ class SumOfInverses:
     under ``<prefix>inverse_<i>_``, or under ``<prefix>inverse_`` for all), and S inverted
     exactly on the constant mode z (zero on the rows Dirichlet conditions hold): a closed box
     leaves the pressure level to the solid's compliance alone, an eigenvalue of the
-    preconditioned complement 1e-4 of the others (docs/results.md). The Aᵢ and z come with
+    preconditioned complement 1e-4 of the others (docs/studies/block-preconditioning.md). The Aᵢ and z come with
     the preconditioning matrix (a `_Matrices` shell, re-assembled with each Jacobian: then zᵀSz
     is recomputed, one solve of S's A₀₀)."""
 

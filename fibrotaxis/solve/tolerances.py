@@ -9,5 +9,5 @@ NEWTON_MAX_IT = 25
 
 #: the iterative linear solves' relative tolerance (GMRES with the block preconditioner),
 #: never looser than Newton's own: at the paper's Newton tolerances the Newton iterations are
-#: LU's, with 4x fewer GMRES iterations than at 1e-10 (docs/results.md)
+#: LU's, with 4x fewer GMRES iterations than at 1e-10 (docs/studies/block-preconditioning.md)
 LINEAR_RTOL = 1e-6

@@ -23,7 +23,7 @@ J_MIN = 1e-3
 __all__ = ["StateGuard", "C_RANGE", "J_MIN"]
 
 #: the phase field's admissible range: the Cahn–Hilliard profile overshoots [0, 1] by a few
-#: per cent at most (measured: < 2 % in every coupled run of docs/results.md); beyond this the
+#: per cent at most (measured: < 2 % in every coupled run of docs/studies/stability.md); beyond this the
 #: discrete interface is broken (an under-resolved or exploding state)
 C_RANGE = (-0.25, 1.25)
 
@@ -97,7 +97,7 @@ class StateGuard:
         hint = ""
         if kind == "fluid" and not self.problem.scene["numerics"]["mesh_jacobian_stiffening"]:
             # measured: the isotropic layer's ridge turned a fluid cell over at 4 ms without
-            # it and ran through 0.1 s with it (docs/results.md)
+            # it and ran through 0.1 s with it (docs/studies/stability.md#the-isotropic-layers-stall-at-5-ms)
             hint = ("; numerics.mesh_jacobian_stiffening = 1 stiffens the compressed fluid "
                     "cells of the mesh extension")
         return (f"a {kind} cell turned over: det F = {worst:.3g} <= {J_MIN:g} at "

@@ -15,7 +15,7 @@
 # We load the scene, look at its dimensionless numbers and its mesh, run it, and plot what the
 # run folder holds. With `FIBROTAXIS_NOTEBOOK_QUICK=1` (what CI sets) everything is tiny and
 # unresolved; the default is the medium mesh at ε = 40 µm, where the contact lines move
-# (docs/results.md), for 20 ms: a few minutes.
+# (docs/studies/convergence.md), for 20 ms: a few minutes.
 
 # %%
 import os

@@ -65,8 +65,8 @@ time_rows = study("time", "numerics.time_tolerance",
 # %% [markdown]
 # ## Space: mesh presets
 # h at the interfaces = ε/2 (coarse), ε/3 (medium), ε/4.5 (fine); the reference is the finest.
-# The velocity converges only where h ≤ ε/4.5 and h ≤ 1.3 √(M η₁) (docs/results.md,
-# "Convergence in h").
+# The velocity converges only where h ≤ ε/4.5 and h ≤ 1.3 √(M η₁)
+# (docs/studies/convergence.md#convergence-in-h).
 
 # %%
 mesh_rows = study("mesh", "numerics.resolution",
