@@ -8,6 +8,7 @@ import argparse
 import json
 from decimal import Decimal
 import math
+import shlex
 import sys
 from pathlib import Path
 
@@ -56,7 +57,7 @@ def parser(figure: str, doc: str, follow: bool = True) -> argparse.ArgumentParse
     p = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--resolution", default="fine",
                    help="mesh preset (default fine: h = eps/4.5, where the velocity converges "
-                        "at the paper's eps; docs/results.md)")
+                        "at the paper's eps; docs/studies/convergence.md)")
     p.add_argument("--eps", type=float, help="interface width [m] (default: the paper's)")
     p.add_argument("--t-end", type=float, help="end time [s] (default: the paper's)")
     p.add_argument("--out", type=Path, help=f"output folder (default results/{figure})")
@@ -174,21 +175,21 @@ def ratio_percent(a: float, b: float) -> float:
 
 
 def compare(title: str, lines: list[tuple], out: Path | None = None, run=None,
-            setting: dict | None = None) -> list[dict]:
-    """Print (quantity, ours, paper[, agrees]) rows as one aligned table; `agrees` is True,
-    False or None (nothing to judge). With `out`, also `out/claims.json`: the title, the
-    setting the numbers come from (`run`: a RunData of the figure, or `setting`: some of
-    eps_um, resolution, t_end_s, dofs) and the rows, which scripts/paper_claims.py gathers
-    into one table."""
-    rows = [dict(zip(("quantity", "ours", "paper", "agrees"), (*line, None)[:4])) for line in lines]
-    for r in rows:
-        r["agrees"] = None if r["agrees"] is None else bool(r["agrees"])
+            setting: dict | None = None, command: str | None = None) -> list[dict]:
+    """Print (quantity, ours, paper[, agrees[, error]]) rows as one aligned table; `agrees` is
+    True, False or None (nothing to judge), `error` our value's error bar as text ("": none
+    known). With `out`, also `out/claims.json`: the title, the setting the numbers come from
+    (`run`: a RunData of the figure, or `setting`: some of eps_um, resolution, t_end_s, dofs),
+    the command that remakes them (default: this process's command line) and the rows, which
+    scripts/paper_claims.py gathers into one table (docs/claims/ keeps docs/results.md's)."""
+    rows = [_claim(*line) for line in lines]
     width = max(len(r["quantity"]) for r in rows)
     verdict = {True: "agrees", False: "DIFFERS", None: ""}
     say(f"\n{title}")
     say(f"  {'':<{width}}  {'ours':>14}  {'':7}  paper")
     for r in rows:
-        say(f"  {r['quantity']:<{width}}  {r['ours']:>14}  {verdict[r['agrees']]:7}  {r['paper']}")
+        ours = f"{r['ours']} ± {r['error']}" if r["error"] else r["ours"]
+        say(f"  {r['quantity']:<{width}}  {ours:>14}  {verdict[r['agrees']]:7}  {r['paper']}")
     if out is not None:
         setting = dict(setting or {})
         if run is not None:
@@ -199,5 +200,22 @@ def compare(title: str, lines: list[tuple], out: Path | None = None, run=None,
                        "status": run.status}
         Path(out).mkdir(parents=True, exist_ok=True)
         (Path(out) / "claims.json").write_text(json.dumps(
-            {"title": title, "setting": setting, "claims": rows}, indent=2) + "\n")
+            {"title": title, "setting": setting, "command": command or _command_line(),
+             "claims": rows}, indent=2) + "\n")
     return rows
+
+
+def _claim(quantity: str, ours: str, paper: str, agrees=None, error: str = "") -> dict:
+    """One row of `compare` as claims.json keeps it."""
+    return {"quantity": quantity, "ours": ours, "error": error, "paper": paper,
+            "agrees": None if agrees is None else bool(agrees)}
+
+
+def _command_line() -> str:
+    """This process's command line as typed again from the repository's root."""
+    script = Path(sys.argv[0])
+    try:
+        script = script.resolve().relative_to(Path(__file__).resolve().parents[2])
+    except ValueError:  # a script outside the repository: as it was given
+        pass
+    return shlex.join(["python", str(script), *sys.argv[1:]])
