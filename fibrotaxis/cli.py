@@ -25,17 +25,18 @@ from fibrotaxis.parameters import dissolution
 from fibrotaxis.scene import RESOLUTIONS, SceneError, builtin_names, load
 
 #: interface widths per mesh size at the contact lines below which they pin on a deformable wall
-#: (measured: docs/results.md, "Convergence in ε"; the coarse preset eps/2 pins, eps/3 moves)
+#: (measured: docs/studies/convergence.md#convergence-in-ε; the coarse preset eps/2 pins, eps/3
+#: moves)
 PINNING_POINTS_PER_EPS = 3.0
 #: the velocity of a droplet on a soft layer converges in h where h <= eps / this and h <= the
 #: Cahn-Hilliard diffusion length sqrt(M eta1) times DIFFUSION_LENGTHS_PER_H (Fig. 3: -0.7 % at
 #: eps = 20 um, h = eps/4.5 = 0.83 of it; -1.5 % at 40 um, eps/6 = 1.26 of it; -14 % at eps/4.5 =
-#: 1.68 of it; -32 % at 20 um, eps/3; docs/results.md, "Convergence in h")
+#: 1.68 of it; -32 % at 20 um, eps/3; docs/studies/convergence.md#convergence-in-h)
 CONVERGED_POINTS_PER_EPS = RESOLUTIONS["fine"]
 DIFFUSION_LENGTHS_PER_H = 1.3
 #: k1/E above which the sharp fiber switch stalls Newton: Fig. 3's set-up ran at k1/E = 100
-#: (5.3 Newton iterations per step) and stalled at 1000 (11.4; docs/results.md, "The stability
-#: catalogue"); the bound is their geometric mean
+#: (5.3 Newton iterations per step) and stalled at 1000 (11.4;
+#: docs/studies/stability.md#the-stability-catalogue); the bound is their geometric mean
 SHARP_SWITCH_MAX_K1_PER_E = 300.0
 
 

@@ -38,7 +38,7 @@ EVENTS = {"assembly": ("SNESFunctionEval", "SNESJacobianEval"), "linear": ("KSPS
           "factorisation": ("MatLUFactorNum", "MatLUFactorSym")}
 DEFAULTS = {"rigid_droplet": ["numerics.M=2e-9", "numerics.dt=5e-3", "droplet.theta0_deg=90",
                               "numerics.time_stepping=fixed"],
-            # the fine band over the droplet's path, on which docs/results.md's tables were
+            # the fine band over the droplet's path, on which docs/studies/cost.md's tables were
             # measured (--set numerics.follow_interface=true: the scene's default band)
             "fig3": ["numerics.eps=40e-6", "numerics.dt=5e-3", "numerics.time_stepping=fixed",
                      "numerics.follow_interface=false"],

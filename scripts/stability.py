@@ -11,7 +11,7 @@ the paper's parameter ranges and beyond (solid, fluid, numerics; fixed steps run
 Each case is a run folder under DIR/runs (a sweep: Snakemake, finished cases reused); the
 table (stability.csv, and printed) gives status, steps, rejected, Newton per step, min det F,
 the c range, the largest energy rise, the mass drift and the wall time (also as stability.md,
-the table of docs/results.md). A case still running after --max-wall seconds stops there ("by
+the table of docs/studies/stability.md). A case still running after --max-wall seconds stops there ("by
 the wall limit", its checkpoint kept: `fibrotaxis run --restart` goes on), so that one slow
 corner does not hold up the catalogue. --quick: four cases on the coarse mesh for 5 ms (CI; one
 of them refused by a scene rule).
@@ -66,7 +66,7 @@ QUICK_CASES = ("E = 1 kPa", "theta = 15 deg", "fixed dt = 0.01 s", "rho_inf = 0"
 
 
 def markdown(table) -> str:
-    """The catalogue as the Markdown table of docs/results.md."""
+    """The catalogue as the Markdown table of docs/studies/stability.md."""
     fmt = lambda x, f: "" if isinstance(x, float) and math.isnan(x) else format(x, f)  # noqa: E731
     lines = ["| case | steps (rejected) | Newton/step | min det F | c range | energy rise | "
              "mass drift | v µm/s | wall s | status |", "|" + "---|" * 10]

@@ -44,7 +44,7 @@ def velocity_schur(ctx, test, trial):
 
     (the ALE terms of the fluid, which depend on the mesh's motion, left out; measured: a
     relative error of 3e-4 in S x against 0.4 for PETSc's diagonal approximation, 'selfp';
-    docs/results.md). Nothing when steady (no rate ties u to v)."""
+    docs/studies/block-preconditioning.md). Nothing when steady (no rate ties u to v)."""
     if ctx.rate_factor is None:
         return {}
     dP = stress_tangent(ctx.material, deformation_gradient(ctx.Y.u), ufl.grad(trial.v))

@@ -7,7 +7,7 @@ in the momentum equation (forms.wetting.surface_stress_work). A liquid-like surf
 equals its energy, γ_SV where dry, γ_SL = γ_SV − γ cos θ under the liquid. The paper's model
 leaves the stretching of the wetted surface unbalanced (the energy law's source
 ∫_Γ γ_w(c) ∂t(da)); with this block dE/dt = −D for the variational wall condition, and the
-ridge of a soft isotropic layer is steady instead of running away (docs/results.md).
+ridge of a soft isotropic layer is steady instead of running away (docs/studies/stability.md).
 """
 
 from __future__ import annotations

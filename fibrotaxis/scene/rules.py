@@ -452,7 +452,7 @@ def field_groups(physics: list) -> list[list[str]]:
     of one block together, and blocks that share a field (the fluid's and the solid's v) as
     one group, e.g. [["v", "p", "u"], ["c", "mu"]]. The fieldsplit preconditioner's default
     blocks: a shared field is a strong coupling (split apart, the fluid and the solid take
-    GMRES hundreds of iterations; the phase field apart from them 6-16; docs/results.md)."""
+    GMRES hundreds of iterations; the phase field apart 6-16; docs/studies/block-preconditioning.md)."""
     from fibrotaxis.blocks import BLOCKS
     groups: list[list[str]] = []
     for block in (BLOCKS[b] for b in BLOCKS if b in physics):
