@@ -1,10 +1,9 @@
 """SI scenes → the paper's dimensionless numbers, against every number its captions print."""
 
-import math
-
 import pytest
 
-from fibrotaxis import parameters, scene
+from fibrotaxis import scene
+from fibrotaxis.blocks import BLOCKS
 from fibrotaxis.parameters import dimensionless
 from fibrotaxis.studies.reproduce import printed_tolerance
 
@@ -74,10 +73,19 @@ def test_scaled_moduli_identities():
     assert (3 * kappa - 2 * mu) / (2 * (3 * kappa + mu)) == pytest.approx(nu, rel=1e-13)
 
 
-def test_fiber_direction():
-    assert parameters.fiber_direction({"beta_deg": 60.0}, 2) == pytest.approx((0.5, math.sqrt(3) / 2))
-    assert parameters.fiber_direction({"beta_deg": 90.0}, 3) == pytest.approx((0.0, 1.0, 0.0), abs=1e-16)
-    assert parameters.fiber_direction({"direction": [0, 0, 1]}, 3) == (0.0, 0.0, 1.0)
+def test_the_blocks_inputs_are_assembled_by_name():
+    """Every registered block's scaled inputs by its name, in the registry's order, the absent
+    value where the scene lacks the block; flat beside the geometry in the JSON description."""
+    tube = dimensionless(scene.load("capillary_tube"))
+    assert list(tube.inputs) == [b.scaled.name for b in BLOCKS.values() if b.scaled is not None]
+    assert tube.wetting is tube.inputs["wetting"] and tube.wetting.form == "variational"
+    assert tube.solid is None and tube.fibers == ()
+    d = tube.as_dict()
+    assert "inputs" not in d and d["wetting"]["cos_theta"] == tube.wetting.cos_theta
+    assert list(d)[list(d).index("geometry") + 1:][:5] == ["fluid", "phase", "wetting", "solid",
+                                                           "fibers"]
+    with pytest.raises(AttributeError, match="no attribute 'gravity'"):
+        tube.gravity
 
 
 def test_several_fiber_families():

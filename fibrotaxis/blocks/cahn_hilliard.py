@@ -10,12 +10,32 @@ on a deformable wall by the traction it leaves out, or the paper's Korteweg stre
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import ufl
 
 from fibrotaxis.forms import phasefield
 from fibrotaxis.forms.kinematics import deformation_gradient
 
-from fibrotaxis.blocks.block import Block, Field
+from fibrotaxis.blocks.block import Block, Field, Scaled, Scales
+
+
+@dataclass(frozen=True)
+class PhaseFieldParams:
+    """Cahn–Hilliard: the surface tension Oh², the viscosity ratio η̂ = η₁/η₂, the interface
+    width Cn and the Péclet number Pe (the mobility 1/Pe)."""
+
+    Oh2: float
+    eta_hat: float
+    Cn: float
+    Pe: float
+    mobility: float
+
+
+def scaled(s: dict, scales: Scales) -> PhaseFieldParams:
+    """The phase field's numbers, of the shared ones (Cn = ε/R, Pe = R²/(M η₁))."""
+    return PhaseFieldParams(Oh2=scales.Oh**2, eta_hat=scales.eta_hat, Cn=scales.Cn,
+                            Pe=scales.Pe, mobility=1.0 / scales.Pe)
 
 
 def korteweg_stress(ctx):
@@ -62,6 +82,7 @@ BLOCK = Block(
     name="cahn_hilliard",
     doc="conservative Cahn-Hilliard phase field (c, mu P1) and its capillary force",
     needs=("navier_stokes",),
+    scaled=Scaled("phase", scaled),
     fields=(Field("c", "Lagrange", 1, vector=False, algebraic=False),
             Field("mu", "Lagrange", 1, vector=False, algebraic=True)),
     term=term,

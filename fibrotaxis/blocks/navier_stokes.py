@@ -7,11 +7,30 @@ With a phase field, η* = Oh² G(c) and the capillary force of `cahn_hilliard` e
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from fibrotaxis.forms import fluid
 from fibrotaxis.blocks.keys import FLOAT, REQUIRED, Key, positive
 
 from fibrotaxis.blocks import cahn_hilliard
-from fibrotaxis.blocks.block import Block, Complement, Field
+from fibrotaxis.blocks.block import Block, Complement, Field, Scaled, Scales
+
+
+@dataclass(frozen=True)
+class FluidParams:
+    """The momentum equation: the viscosity η* (Oh² in the droplet units, ν_f/(U D) = 1/Re in
+    the channel's)."""
+
+    viscosity: float
+
+
+def scaled(s: dict, scales: Scales) -> FluidParams:
+    """η* = η₁/(ρ U L): Oh² in the droplet units (U = γ/η₁); in the channel's, which have no
+    surface tension (no Oh), ν_f/(Ū D)."""
+    if scales.Oh is not None:
+        return FluidParams(viscosity=scales.Oh**2)
+    return FluidParams(viscosity=s["fluid"]["eta1"] / scales.density
+                       / (scales.velocity * scales.length))
 
 
 def viscosity(ctx, Y):
@@ -71,6 +90,7 @@ BLOCK = Block(
                     "dynamic viscosity [Pa s]: the liquid's (c = 1) with cahn_hilliard"),
         "eta2": Key(FLOAT, None, positive, "air viscosity (c = 0) [Pa s] (with cahn_hilliard)"),
     }},
+    scaled=Scaled("fluid", scaled),
     fields=(Field("v", "Lagrange", 2, vector=True, algebraic=False),
             Field("p", "Lagrange", 1, vector=False, algebraic=True)),
     term=term,

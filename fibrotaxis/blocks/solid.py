@@ -11,16 +11,75 @@ of a continuation.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import NamedTuple
+
 import ufl
 
 from fibrotaxis.forms.kinematics import deformation_gradient
 from fibrotaxis.forms.solid import solid_momentum, stress_tangent
 from fibrotaxis.blocks.keys import FLOAT, REQUIRED, Key, choice, each, finite, open_interval, positive
 
-from fibrotaxis.blocks.block import Block, Complement, Field
+from fibrotaxis.blocks.block import Block, Complement, Field, Scaled, Scales
 
 #: matrix strain energies of the solid (fibrotaxis.forms.solid)
 MATERIALS = ("neo_hookean", "saint_venant_kirchhoff")
+
+
+class Profile(NamedTuple):
+    """A modulus linear in x between the box's ends (a stiffness gradient): its two end values."""
+
+    left: float
+    right: float
+
+
+@dataclass(frozen=True)
+class SolidParams:
+    """The solid in the stress unit (ρU², the channel's ρ_f Ū²): density ratio ρₛ*, shear
+    modulus μ* and the neo-Hookean bulk modulus κ* or the St. Venant–Kirchhoff Lamé λ* (the
+    other None), each a `Profile` when E varies; gravity g* (channel only) and the layer's
+    thickness (droplet scenes only), else None."""
+
+    rho_s: float
+    mu: float | Profile
+    kappa: float | Profile | None
+    lmbda: float | Profile | None
+    gravity: tuple[float, ...] | None
+    thickness: float | None
+
+
+def _per_end(values: list):
+    """One value, or the (left, right) `Profile` of a linear E profile."""
+    return values[0] if len(values) == 1 else Profile(*values)
+
+
+def scaled(s: dict, scales: Scales) -> SolidParams:
+    """Density ratio, shear and bulk moduli (or Lamé's λ for St. Venant–Kirchhoff) in the stress
+    unit, per end of the profile when E varies; gravity in L/T² (g L/U²), the thickness in L."""
+    sol, stress = s["solid"], scales.stress
+    nu = sol["nu"]
+    Es = (sol["E"],) if sol["E"] is not None else (sol["E_left"], sol["E_right"])
+    mu = _per_end([E / (2 * (1 + nu)) / stress for E in Es])
+    kappa = lmbda = None
+    if sol["material"] == "saint_venant_kirchhoff":
+        lmbda = _per_end([E * nu / ((1 + nu) * (1 - 2 * nu)) / stress for E in Es])
+    else:
+        kappa = _per_end([E / (3 * (1 - 2 * nu)) / stress for E in Es])
+    g, t = scales.gravity, s["geometry"]["solid_thickness"]
+    return SolidParams(rho_s=sol["rho_s"] / scales.density, mu=mu, kappa=kappa, lmbda=lmbda,
+                       gravity=tuple(x * scales.length / scales.velocity**2 for x in g)
+                       if g is not None else None,
+                       thickness=t / scales.length if t is not None else None)
+
+
+def stiffness(s: dict) -> str | None:
+    """The solid's modulus: uniform E, or a linear profile from E_left to E_right."""
+    solid = s["solid"]
+    uniform = solid["E"] is not None
+    profile = solid["E_left"] is not None or solid["E_right"] is not None
+    if uniform == profile or (profile and None in (solid["E_left"], solid["E_right"])):
+        return "'solid': give either E (uniform) or both E_left and E_right (linear in x)"
+    return None
 
 
 def term(ctx):
@@ -68,6 +127,8 @@ BLOCK = Block(
         "gravity": Key(list, None, each(finite, (2, 3)),
                        "body force per unit mass on the solid [m/s^2], a vector (default none)"),
     }},
+    rules=(stiffness,),
+    scaled=Scaled("solid", scaled, constants=False),
     fields=(Field("u", "Lagrange", 2, vector=True, algebraic=False),
             Field("v", "Lagrange", 2, vector=True, algebraic=False)),
     term=term,

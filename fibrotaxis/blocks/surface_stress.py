@@ -8,15 +8,34 @@ equals its energy, γ_SV where dry, γ_SL = γ_SV − γ cos θ under the liquid
 leaves the stretching of the wetted surface unbalanced (the energy law's source
 ∫_Γ γ_w(c) ∂t(da)); with this block dE/dt = −D for the variational wall condition, and the
 ridge of a soft isotropic layer is steady instead of running away (docs/studies/stability.md).
+γ_SV/γ is scaled with the wetting block's inputs (`wetting.WettingParams.dry_energy`), beside
+the cos θ it is used with.
 """
 
 from __future__ import annotations
+
+import math
 
 from fibrotaxis.forms import wetting
 from fibrotaxis.forms.kinematics import deformation_gradient
 from fibrotaxis.blocks.keys import FLOAT, REQUIRED, Key, non_negative
 
 from fibrotaxis.blocks.block import Block
+
+
+def wetted_energy(s: dict) -> str | None:
+    """The surface stress needs a solid surface energy that is nowhere negative: under the
+    liquid γ_SL = γ_SV − γ cos θ ≥ 0 (a negative surface stress compresses the surface, whose
+    short waves then grow without bound)."""
+    gamma_sv, gamma = s["surface_stress"]["gamma_sv"], s["fluid"]["gamma"]
+    theta = s["wetting"]["theta_deg"]
+    gamma_sl = gamma_sv - gamma * math.cos(math.radians(theta))
+    if gamma_sl < 0:
+        return (f"'surface_stress.gamma_sv' = {gamma_sv:g} N/m: the wetted surface's energy "
+                f"gamma_SV - gamma cos(theta) = {gamma_sl:.3g} N/m is negative at "
+                f"'wetting.theta_deg' = {theta:g}; gamma_sv must be >= "
+                f"{gamma * math.cos(math.radians(theta)):.4g} N/m")
+    return None
 
 
 def surface_energy(ctx, c):
@@ -43,5 +62,6 @@ BLOCK = Block(
                         "surface energy of the dry solid gamma_SV [N/m]; under the liquid it is "
                         "gamma_SV - gamma cos(theta), which must not be negative"),
     }},
+    rules=(wetted_energy,),
     term=term,
 )

@@ -6,17 +6,56 @@ natural boundary term of the μ equation.
                           [− D_w* (∂t c + v·∇ₓc) on a rigid wall: dynamic wetting]
 
 On a deformable solid Γ is the fluid–solid interface, da = J |F⁻ᵀN| dA, and ∇c is the fluid side's.
+The block's scaled inputs (`WettingParams`) are all the term reads of the scene.
 """
 
 from __future__ import annotations
+
+import math
+from dataclasses import dataclass
 
 from fibrotaxis.forms import wetting
 from fibrotaxis.forms.kinematics import deformation_gradient
 from fibrotaxis.blocks.keys import FLOAT, REQUIRED, Key, choice, non_negative, open_interval
 
-from fibrotaxis.blocks.block import Block
+from fibrotaxis.blocks.block import Block, Scaled, Scales
 
 FORMS = ("variational", "gradient")
+
+
+@dataclass(frozen=True)
+class WettingParams:
+    """The wall condition: cos θ of the equilibrium angle, the wall mobility D_w/η₁ (0.0 for
+    the static condition), the dry solid's surface energy γ_SV/γ (the surface_stress
+    block's; None without it) and the condition's form (`FORMS`)."""
+
+    cos_theta: float
+    wall_mobility: float
+    dry_energy: float | None
+    form: str
+
+    @property
+    def dynamic(self) -> bool:
+        """The dynamic condition: a wall mobility (on numbers, not on their Constants)."""
+        return self.wall_mobility > 0
+
+
+def scaled(s: dict, scales: Scales) -> WettingParams:
+    """[wetting] scaled: D_w [Pa s] enters the dynamic wall condition like a viscosity, in
+    units η₁; γ_SV of [surface_stress] in units γ."""
+    w, fluid = s["wetting"], s["fluid"]
+    mobility = w["D_w"] / fluid["eta1"] if w["D_w"] > 0 else 0.0
+    dry = s["surface_stress"]["gamma_sv"] / fluid["gamma"] if "surface_stress" in s else None
+    return WettingParams(cos_theta=math.cos(math.radians(w["theta_deg"])), wall_mobility=mobility,
+                         dry_energy=dry, form=w["form"])
+
+
+def static_on_a_solid(s: dict) -> str | None:
+    """On a solid the wall condition is static (D_w = 0): the dynamic one is implemented on
+    rigid walls only."""
+    if "solid" in s["scene"]["physics"] and s["wetting"]["D_w"] > 0:
+        return "on a deformable solid the wetting condition is static ('wetting.D_w' = 0)"
+    return None
 
 
 def surface_stretch(ctx, Y):
@@ -41,12 +80,11 @@ def wall_term(ctx, c, s, ale, form, stretch=1.0, c_dot=None, v=None):
 
 def term(ctx):
     """The scene's wall condition, tested with s (the μ equation's test function)."""
-    Y, w = ctx.Y, ctx.scene["wetting"]
+    Y, w = ctx.Y, ctx.dimless.wetting
     if ctx.deformable:
-        return wall_term(ctx, Y.c, ctx.test.mu, ctx.ale, w["form"], surface_stretch(ctx, Y))
-    dynamic = w["D_w"] > 0
-    return wall_term(ctx, Y.c, ctx.test.mu, ctx.ale, w["form"],
-                     c_dot=ctx.Yd.c if dynamic else None, v=Y.v if dynamic else None)
+        return wall_term(ctx, Y.c, ctx.test.mu, ctx.ale, w.form, surface_stretch(ctx, Y))
+    return wall_term(ctx, Y.c, ctx.test.mu, ctx.ale, w.form,
+                     c_dot=ctx.Yd.c if w.dynamic else None, v=Y.v if w.dynamic else None)
 
 
 BLOCK = Block(
@@ -61,5 +99,7 @@ BLOCK = Block(
         "D_w": Key(FLOAT, 0.0, non_negative,
                    "dynamic wall mobility [kg/(m s)] (rigid walls only); 0: static"),
     }},
+    rules=(static_on_a_solid,),
+    scaled=Scaled("wetting", scaled),
     term=term,
 )

@@ -1,6 +1,10 @@
-"""SI scene → the paper's dimensionless numbers and the scaled inputs of the weak forms, one
-typed block each (`FluidParams`, `PhaseFieldParams`, `WettingParams`, `SolidParams`,
-`FiberParams`, `GeometryParams`, `InflowParams`, `StepParams`): every unit conversion is here.
+"""SI scene → the paper's dimensionless numbers and the scaled inputs of the weak forms. Set
+here: the shared scales and numbers (length, time, velocity, stress; Oh, η̂, Cn, Pe, which the
+blocks are given as `Scales`; ζ, Υ, the channel's Re, ...) and the scaled geometry, inflow and
+steps (`GeometryParams`, `InflowParams`, `StepParams`). Each physics block makes its own typed
+inputs, in its file (`Block.scaled`: `FluidParams` of navier_stokes, `PhaseFieldParams` of
+cahn_hilliard, `WettingParams`, `SolidParams`, the `FiberParams` of each family);
+:func:`block_inputs` assembles them into the `Dimensionless` description.
 
 Units (paper, "Dimensionless governing equations"): length R (droplet radius; the tube radius
 for the capillary tube), time η₁R/γ, mass ρR³. Hence velocity U = γ/η₁ and stress ρU².
@@ -32,71 +36,29 @@ Pure Python: no dolfinx.
 from __future__ import annotations
 
 import math
+
+from fibrotaxis.blocks import BLOCKS, Scales
+from fibrotaxis.blocks.cahn_hilliard import PhaseFieldParams
+from fibrotaxis.blocks.fibers import FiberParams
+from fibrotaxis.blocks.navier_stokes import FluidParams
+from fibrotaxis.blocks.solid import Profile, SolidParams
+from fibrotaxis.blocks.wetting import WettingParams
 from fibrotaxis.scene import Scene
 
-from fibrotaxis.parameters.blocks import (EIGHT, Dimensionless, FiberParams, FluidParams, GeometryParams,
-                     InflowParams, PhaseFieldParams, Profile, SolidParams, StepParams,
-                     WettingParams)
+from fibrotaxis.parameters.description import (EIGHT, Dimensionless, GeometryParams, InflowParams,
+                                               StepParams)
 
-__all__ = ["Dimensionless", "dimensionless", "fiber_direction", "EIGHT", "Profile", "FluidParams",
-           "PhaseFieldParams", "WettingParams", "SolidParams", "FiberParams", "GeometryParams",
-           "InflowParams", "StepParams"]
-
-def fiber_direction(family: dict, dim: int) -> tuple[float, ...]:
-    """Unit fiber vector d in the reference configuration: from beta (in the x–y plane) or given."""
-    if family.get("direction") is not None:
-        return tuple(float(x) for x in family["direction"])
-    b = math.radians(family["beta_deg"])
-    return (math.cos(b), math.sin(b)) + (0.0,) * (dim - 2)
+__all__ = ["Dimensionless", "dimensionless", "block_inputs", "EIGHT", "Scales", "Profile",
+           "FluidParams", "PhaseFieldParams", "WettingParams", "SolidParams", "FiberParams",
+           "GeometryParams", "InflowParams", "StepParams"]
 
 
-def _per_end(values: list):
-    """One value, or the (left, right) `Profile` of a linear E profile."""
-    return values[0] if len(values) == 1 else Profile(*values)
-
-
-def _solid(sol: dict, stress: float, rho: float, gravity=None, thickness=None) -> SolidParams:
-    """Density ratio, shear and bulk moduli (or Lamé's λ for St. Venant–Kirchhoff) in the stress
-    unit, per end of the profile when E varies."""
-    nu = sol["nu"]
-    Es = (sol["E"],) if sol["E"] is not None else (sol["E_left"], sol["E_right"])
-    mu = _per_end([E / (2 * (1 + nu)) / stress for E in Es])
-    kappa = lmbda = None
-    if sol["material"] == "saint_venant_kirchhoff":
-        lmbda = _per_end([E * nu / ((1 + nu) * (1 - 2 * nu)) / stress for E in Es])
-    else:
-        kappa = _per_end([E / (3 * (1 - 2 * nu)) / stress for E in Es])
-    return SolidParams(rho_s=sol["rho_s"] / rho, mu=mu, kappa=kappa, lmbda=lmbda,
-                       gravity=gravity, thickness=thickness)
-
-
-def _fibers(s: Scene, stress: float) -> tuple[FiberParams, ...]:
-    """The fiber families, k₁ in the stress unit, with their Υ = k₁ η₁²/(ρ₀ˢ γ²) (a fluid's)."""
-    families = s.fiber_families if s.uses("fibers") else []
-    sol, f = s["solid"], s["fluid"] if "fluid" in s else None
-    out = []
-    for fam in families:
-        U_fam = fam["k1"] * f["eta1"] ** 2 / (sol["rho_s"] * f["gamma"] ** 2) if f is not None else None
-        out.append(FiberParams(k1=fam["k1"] / stress, k2=fam["k2"],
-                               direction=fiber_direction(fam, s.dim),
-                               switch_delta=fam["switch_delta"], Upsilon=U_fam))
-    return tuple(out)
-
-
-def _phase_field(s: Scene, R: float, Oh: float, eta_hat: float) -> PhaseFieldParams:
-    num = s["numerics"]
-    Cn = num["eps"] / R
-    Pe = R**2 / (num["M"] * s["fluid"]["eta1"])
-    return PhaseFieldParams(Oh2=Oh**2, eta_hat=eta_hat, Cn=Cn, Pe=Pe, mobility=1.0 / Pe)
-
-
-def _wetting(s: Scene) -> WettingParams:
-    w = s["wetting"]
-    # D_w [Pa s] enters the dynamic wall condition like a viscosity: scaled by eta1
-    mobility = w["D_w"] / s["fluid"]["eta1"] if w["D_w"] > 0 else 0.0
-    dry = s["surface_stress"]["gamma_sv"] / s["fluid"]["gamma"] if "surface_stress" in s else None
-    return WettingParams(cos_theta=math.cos(math.radians(w["theta_deg"])), wall_mobility=mobility,
-                         dry_energy=dry)
+def block_inputs(s: Scene, scales: Scales) -> dict:
+    """Every registered block's scaled inputs by their name, in the registry's order: made by
+    the block from the scene's table and the shared scales when the scene uses it, else the
+    block's `absent` value."""
+    return {b.scaled.name: b.scaled.make(s.data, scales) if s.uses(name) else b.scaled.absent
+            for name, b in BLOCKS.items() if b.scaled is not None}
 
 
 def _steps(num: dict, time: float) -> StepParams | None:
@@ -107,6 +69,22 @@ def _steps(num: dict, time: float) -> StepParams | None:
 
 def _scaled(values, unit: float) -> tuple[float, ...]:
     return tuple(x / unit for x in values)
+
+
+def _channel_numbers(s: Scene, rho: float, D: float, U_mean: float) -> tuple[dict, float | None]:
+    """The channel's characteristic numbers (Re, β, ν_s, μ_s, Ae as the scene has them) and ν."""
+    fluid = s.uses("navier_stokes")
+    numbers = {"Re": U_mean * D / (s["fluid"]["eta1"] / rho)} if fluid else {}
+    if not s.uses("solid"):
+        return numbers, None
+    sol = s["solid"]
+    nu = sol["nu"]
+    if fluid:
+        numbers["beta"] = sol["rho_s"] / rho
+    numbers.update(nu_s=nu, mu_s_Pa=sol["E"] / (2 * (1 + nu)))
+    if U_mean > 0:
+        numbers["Ae"] = sol["E"] / (rho * U_mean**2)
+    return numbers, nu
 
 
 def channel(scene: Scene) -> Dimensionless:
@@ -127,26 +105,15 @@ def channel(scene: Scene) -> Dimensionless:
                               cylinder_radius=geo["cylinder_radius"] / D,
                               flag_size=_scaled(geo["flag_size"], D))
     inflow = InflowParams(mean_velocity=U_mean / velocity, ramp=s["inflow"]["ramp_s"] / time)
-    numbers = {"Re": U_mean * D / (s["fluid"]["eta1"] / rho)} if fluid else {}
-    nu = solid = None
-    if s.uses("solid"):
-        sol = s["solid"]
-        nu = sol["nu"]
-        solid = _solid(sol, stress, rho, gravity=tuple(x * D / velocity**2 for x in g))
-        if fluid:
-            numbers["beta"] = sol["rho_s"] / rho
-        numbers.update(nu_s=nu, mu_s_Pa=sol["E"] / (2 * (1 + nu)))
-        if U_mean > 0:
-            numbers["Ae"] = sol["E"] / (rho * U_mean**2)
+    numbers, nu = _channel_numbers(s, rho, D, U_mean)
     units = (f"D = {D:.4g} m, U = {'Ubar' if U_mean > 0 else 'sqrt(|g| D)'} = {velocity:.4g} m/s, "
              f"t0 = D/U = {time:.4g} s, stress {'rho_f' if fluid else 'rho_s'} U^2 = {stress:.4g} Pa")
+    scales = Scales(length=D, time=time, velocity=velocity, stress=stress, density=rho,
+                    gravity=tuple(g))
     return Dimensionless(length=D, time=time, velocity=velocity, stress=stress, Oh=None,
                          eta_hat=None, Cn=None, Pe=None, zeta=None, Upsilon=None, nu=nu, k2=None,
-                         geometry=geometry,
-                         fluid=FluidParams(viscosity=s["fluid"]["eta1"] / rho / (velocity * D))
-                         if fluid else None,
-                         solid=solid, inflow=inflow, steps=_steps(s["numerics"], time),
-                         numbers=numbers, units=units)
+                         geometry=geometry, inputs=block_inputs(s, scales), inflow=inflow,
+                         steps=_steps(s["numerics"], time), numbers=numbers, units=units)
 
 
 def _droplet_geometry(s: Scene, R: float) -> GeometryParams:
@@ -157,51 +124,57 @@ def _droplet_geometry(s: Scene, R: float) -> GeometryParams:
                           interface_x0=s["interface"]["x0"] / R if "interface" in s else None)
 
 
-def dimensionless(scene: Scene) -> Dimensionless:
-    """Compute the paper's dimensionless numbers and the scaled form inputs of a scene."""
-    s = scene
-    geo, num = s["geometry"], s["numerics"]
-    if geo["kind"] == "turek_hron":
-        return channel(scene)
-    R = s["droplet"]["R"] if "droplet" in s else geo["box"][1]
-
-    Oh = eta_hat = fluid = None
+def _droplet_scales(s: Scene, R: float) -> Scales:
+    """Length R, time R/U, mass ρR³ (U = γ/η₁ with a fluid), and the fluid's numbers."""
+    Oh = eta_hat = Cn = Pe = None
     if "fluid" in s:
         f = s["fluid"]
         gamma, rho, eta1 = f["gamma"], f["rho"], f["eta1"]
         Oh = eta1 / math.sqrt(rho * gamma * R)
         eta_hat = eta1 / f["eta2"]
         velocity = gamma / eta1
-        stress = rho * velocity**2
-        fluid = FluidParams(viscosity=Oh**2)
     else:  # solid only: the solid's own scales (shear wave over R); no fluid numbers
         E = s["solid"]["E"] or s["solid"]["E_left"]
         rho, velocity = s["solid"]["rho_s"], math.sqrt(E / s["solid"]["rho_s"])
-        stress = rho * velocity**2
-    time = R / velocity
-    phase = _phase_field(s, R, Oh, eta_hat) if s.uses("cahn_hilliard") else None
+    if s.uses("cahn_hilliard"):
+        num = s["numerics"]
+        Cn = num["eps"] / R
+        Pe = R**2 / (num["M"] * s["fluid"]["eta1"])
+    return Scales(length=R, time=R / velocity, velocity=velocity, stress=rho * velocity**2,
+                  density=rho, Oh=Oh, eta_hat=eta_hat, Cn=Cn, Pe=Pe)
 
-    zeta = nu = Upsilon = k2 = solid = None
-    fibers: tuple[FiberParams, ...] = ()
-    if s.uses("solid"):
-        sol = s["solid"]
-        nu = sol["nu"]
-        Es = (sol["E"],) if sol["E"] is not None else (sol["E_left"], sol["E_right"])
-        if "fluid" in s:  # ζ compares capillarity with elasticity: undefined without a fluid
-            zetas = tuple(s["fluid"]["gamma"] / (E * R) for E in Es)
-            zeta = zetas[0] if len(zetas) == 1 else zetas
-            Upsilon = 0.0
-        solid = _solid(sol, stress, rho, thickness=geo["solid_thickness"] / R)
-        fibers = _fibers(s, stress)
-        if fibers:
-            Upsilon, k2 = fibers[0].Upsilon, fibers[0].k2
 
+def _solid_numbers(s: Scene, R: float, fibers: tuple) -> tuple:
+    """ζ = γ/(E R) (per end of an E profile), ν, Υ and k₂ of the first fiber family."""
+    if not s.uses("solid"):
+        return None, None, None, None
+    sol = s["solid"]
+    zeta = Upsilon = k2 = None
+    Es = (sol["E"],) if sol["E"] is not None else (sol["E_left"], sol["E_right"])
+    if "fluid" in s:  # ζ compares capillarity with elasticity: undefined without a fluid
+        zetas = tuple(s["fluid"]["gamma"] / (E * R) for E in Es)
+        zeta = zetas[0] if len(zetas) == 1 else zetas
+        Upsilon = 0.0
+    if fibers:
+        Upsilon, k2 = fibers[0].Upsilon, fibers[0].k2
+    return zeta, sol["nu"], Upsilon, k2
+
+
+def dimensionless(scene: Scene) -> Dimensionless:
+    """Compute the paper's dimensionless numbers and the scaled form inputs of a scene."""
+    s = scene
+    if s["geometry"]["kind"] == "turek_hron":
+        return channel(scene)
+    R = s["droplet"]["R"] if "droplet" in s else s["geometry"]["box"][1]
+    scales = _droplet_scales(s, R)
+    inputs = block_inputs(s, scales)
+    zeta, nu, Upsilon, k2 = _solid_numbers(s, R, inputs["fibers"])
+    time, velocity = scales.time, scales.velocity
     units = (f"R = {R:.4g} m, t0 = eta1 R/gamma = {time:.4g} s, U = gamma/eta1 = {velocity:.4g} m/s"
              if "fluid" in s else f"R = {R:.4g} m, U = sqrt(E/rho_s) = {velocity:.4g} m/s")
-    Cn, Pe = (phase.Cn, phase.Pe) if phase else (None, None)
     inflow = InflowParams(mean_velocity=s["inflow"]["Ca"]) if "inflow" in s else None  # V̄/U = Ca
-    return Dimensionless(length=R, time=time, velocity=velocity, stress=stress, Oh=Oh,
-                         eta_hat=eta_hat, Cn=Cn, Pe=Pe, zeta=zeta, Upsilon=Upsilon, nu=nu, k2=k2,
-                         geometry=_droplet_geometry(s, R), fluid=fluid, phase=phase,
-                         wetting=_wetting(s) if "wetting" in s else None, solid=solid,
-                         fibers=fibers, inflow=inflow, steps=_steps(num, time), units=units)
+    return Dimensionless(length=R, time=time, velocity=velocity, stress=scales.stress,
+                         Oh=scales.Oh, eta_hat=scales.eta_hat, Cn=scales.Cn, Pe=scales.Pe,
+                         zeta=zeta, Upsilon=Upsilon, nu=nu, k2=k2,
+                         geometry=_droplet_geometry(s, R), inputs=inputs, inflow=inflow,
+                         steps=_steps(s["numerics"], time), units=units)

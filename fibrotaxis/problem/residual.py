@@ -25,7 +25,7 @@ class Context:
     end: Any                  # Named end values y_{n+1}
     test: Any                 # Named test functions
     ale: Any
-    k: Any                    # constants by block (fibrotaxis.problem.constants)
+    k: Any                    # the blocks' scaled inputs as Constants, by name (problem.constants)
     dx_fluid: Any
     dx_solid: Any
     wall: Any                 # the wetted surface's measure

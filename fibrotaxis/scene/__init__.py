@@ -1,18 +1,20 @@
 """Scenes: the TOML description of one simulation, validated before any compute.
 
 A scene is a nested table in SI units (angles in degrees, keys ending in ``_deg``). Every key
-is declared once with its type, default, allowed range and meaning (`keys`): the core sections
-in `schema`, the physics blocks' own sections in `fibrotaxis.blocks`; anything else is an error
-naming the key and the closest valid one. Cross-key rules (the droplet fits the box, the mesh
-resolves the interface, the physics blocks agree with the sections given) are checked by
-:func:`validate` (`rules`). docs/scenes.md lists every key (scripts/scene_docs.py).
+is declared once with its type, default, allowed range and meaning (`fibrotaxis.blocks.keys`):
+the core sections in `schema`, the physics blocks' own sections in their files in
+`fibrotaxis.blocks`; anything else is an error naming the key and the closest valid one.
+Cross-key rules are checked by :func:`validate` (`rules`): the scene's own, on what spans the
+blocks (the droplet fits the box, the mesh resolves the interface, the blocks agree with the
+geometry, the solver's splits, the sweep), then each block's own (`Block.rules`: the solid's
+modulus, ...). docs/scenes.md lists every key and rule (scripts/scene_docs.py).
 
-    keys     Key and the range checks        load      reading the TOML, overrides
-    schema   the sections and their keys     sections  a table against its keys
-    rules    validate(), the cross-key rules table     the validated Scene, load()
+    schema    the sections and their keys      load      reading the TOML, overrides
+    sections  a table against its keys         rules     validate(), the rules spanning blocks
+    table     the validated Scene, load()      geometry_rules   the geometry's rules
 
-This package knows units and ranges, nothing of dolfinx; it reads `fibrotaxis.blocks` lazily
-(the blocks import `keys`), so either may be imported first.
+This package knows units and ranges, nothing of dolfinx. It imports the blocks (a stage below:
+they never import the scene) and passes a block's rules the validated table.
 """
 
 from __future__ import annotations

@@ -10,7 +10,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from fibrotaxis.scene.schema import SceneError
+from fibrotaxis.blocks import BLOCKS
+from fibrotaxis.scene.schema import SceneError, wanted_sections
 
 __all__ = ["builtin_names", "read_raw", "parse_override", "apply_overrides", "edit_physics"]
 
@@ -80,9 +81,6 @@ def edit_physics(data: dict, add=(), remove=()) -> dict:
     registry's order) and `remove` taken out, with the sections only the removed blocks had
     (and the layer's thickness with the solid).
     Unknown names are kept for validation to report."""
-    from fibrotaxis.blocks import BLOCKS
-    from fibrotaxis.scene.schema import wanted_sections
-
     data = copy.deepcopy(data)
     scene = data.setdefault("scene", {})
     before = list(scene.get("physics", []))

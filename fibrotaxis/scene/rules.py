@@ -1,24 +1,29 @@
 """Validation: the blocks and sections a scene has, each table against its keys (`sections`),
-then the cross-key rules, one function each, in the order of :data:`RULES` on the complete
-scene (defaults filled in). Every failure is a :class:`SceneError` with one line naming the
-key, the value and what is allowed.
+then the cross-key rules on the complete scene (defaults filled in), in the order of
+:func:`checked_rules`: the scene's own on its geometry and numerics (:data:`RULES`, those of the
+geometry in `geometry_rules`), each block's own (`fibrotaxis.blocks`, `Block.rules`), those of
+the linear solver (:data:`SOLVER_RULES`), and every point of the sweep. Every failure is a
+:class:`SceneError` with one line naming the key, the value and what is allowed.
 """
 
 from __future__ import annotations
 
 import itertools
-import math
 from typing import Any
 
-from fibrotaxis.geometry import (MIN_POINTS_PER_EPS, THETA0_WITHOUT_WETTING_DEG, cap_extent,
-                                 mesh_sizes, relaxed_radius)
+from fibrotaxis.blocks import BLOCKS
 
+from fibrotaxis.scene.geometry_rules import (channel_keys, clear_of_walls, droplet_fits,
+                                             droplet_path, droplet_thick, follow_interface,
+                                             half_domain, inflow, layer_solid, relaxed_cap_fits,
+                                             resolution, solid_alone, symmetric_mesh, tube)
 from fibrotaxis.scene.load import apply_overrides
-from fibrotaxis.scene.schema import (SceneError, block_needs, fail, physics_blocks, schema, section_keys,
-                     wanted_sections)
+from fibrotaxis.scene.schema import (SceneError, block_needs, fail, missing, physics_blocks, schema,
+                                     wanted_sections)
 from fibrotaxis.scene.sections import check_fibers, check_table, nearest
 
-__all__ = ["validate", "sweep_points", "strip_none"]
+__all__ = ["validate", "sweep_points", "strip_none", "checked_rules", "RULES", "SOLVER_RULES",
+           "field_groups", "schur_groups", "schur_container"]
 
 
 def _check_blocks(physics: list) -> None:
@@ -62,8 +67,21 @@ def validate(data: dict) -> dict:
                                      len(out["geometry"]["box"]))
     for rule in RULES:
         rule(out)
+    _check_block_rules(out)
+    for rule in SOLVER_RULES:
+        rule(out)
     _check_sweep(out)
     return out
+
+
+def _check_block_rules(s: dict) -> None:
+    """The rules of the blocks the scene uses, in the registry's order: the first message fails."""
+    for name, block in BLOCKS.items():
+        if name in s["scene"]["physics"]:
+            for rule in block.rules:
+                message = rule(s)
+                if message:
+                    fail(message)
 
 
 def sweep_points(s: dict) -> list[dict[str, Any]]:
@@ -101,11 +119,7 @@ def strip_none(v):
     return v
 
 
-# --- the cross-key rules ----------------------------------------------------------------------
-
-def _missing(section: str, key: str):
-    fail(f"missing key '{section}.{key}': {section_keys(section)[key].doc}")
-
+# --- the cross-key rules of the numerics and of the physics blocks together -------------------
 
 def _required_numbers(s: dict) -> None:
     """Outside the channel eps (and gamma, eta2 with a fluid); with a phase field M.
@@ -116,7 +130,7 @@ def _required_numbers(s: dict) -> None:
     phase_field = "cahn_hilliard" in s["scene"]["physics"]
     for section, key in needed + ([("numerics", "M")] if phase_field else []):
         if s[section][key] is None:
-            _missing(section, key)
+            missing(section, key)
 
 
 def _time_keys(s: dict) -> None:
@@ -124,112 +138,12 @@ def _time_keys(s: dict) -> None:
     if not s["numerics"]["steady"]:
         for key in ("dt", "t_end"):
             if s["numerics"][key] is None:
-                _missing("numerics", key)
+                missing("numerics", key)
     elif "cahn_hilliard" in s["scene"]["physics"]:
         fail("'numerics.steady' = true: a scene with a phase field is solved in time only")
     if s["numerics"]["initial_relaxation"] > 0 and "cahn_hilliard" not in s["scene"]["physics"]:
         fail(f"'numerics.initial_relaxation' = {s['numerics']['initial_relaxation']:g} relaxes "
              f"the phase field, and scene.physics has no 'cahn_hilliard' block (use 0)")
-
-
-_CHANNEL_KEYS = ("cylinder_centre", "cylinder_radius", "flag_size")
-
-
-def _channel_keys(s: dict) -> None:
-    """The cylinder and the flag belong to the turek_hron channel, which holds them and is
-    loaded (see _channel)."""
-    geo = s["geometry"]
-    if geo["kind"] == "turek_hron":
-        _channel(s)
-        return
-    for key in _CHANNEL_KEYS:
-        if geo[key] is not None:
-            fail(f"'geometry.{key}' is given but geometry.kind = {geo['kind']!r} "
-                 "(it belongs to 'turek_hron')")
-
-
-def _channel(s: dict) -> None:
-    """The Turek-Hron channel: 2D, the cylinder and the flag inside it, something loading it."""
-    geo = s["geometry"]
-    for key in _CHANNEL_KEYS:
-        if geo[key] is None:
-            _missing("geometry", key)
-    if len(geo["box"]) != 2:
-        fail(f"'geometry.box' = {geo['box']}: the turek_hron channel is 2D (length, height)")
-    if geo["solid_thickness"] is not None or geo["symmetric_mesh"]:
-        fail("'geometry.solid_thickness' and 'geometry.symmetric_mesh' belong to the layer, "
-             "not to the turek_hron channel")
-    (L, H), (cx, cy), r = geo["box"], geo["cylinder_centre"], geo["cylinder_radius"]
-    length, thickness = geo["flag_size"]
-    if not (r < cx and cx + r + length < L and r < cy < H - r):
-        fail(f"'geometry': the cylinder (centre {geo['cylinder_centre']}, radius {r:g}) and the "
-             f"flag (length {length:g}) must lie inside the channel box = {geo['box']}")
-    if not thickness < r:
-        fail(f"'geometry.flag_size': thickness {thickness:g} must be smaller than the cylinder "
-             f"radius {r:g}")
-    gravity = s["solid"]["gravity"] if "solid" in s else None
-    if gravity is not None and len(gravity) != 2:
-        fail(f"'solid.gravity' = {gravity} must have 2 components in the 2D channel")
-    if s["inflow"]["mean_velocity"] == 0 and not (gravity and any(gravity)):
-        fail("'inflow.mean_velocity' = 0 and no 'solid.gravity': nothing loads the channel")
-
-
-def _inflow(s: dict) -> None:
-    """The tube's inflow is given by its capillary number, the channel's by its velocity."""
-    if "inflow" not in s:
-        return
-    kind = s["geometry"]["kind"]
-    own, other = ("Ca", "mean_velocity") if kind == "tube" else ("mean_velocity", "Ca")
-    if s["inflow"][own] is None:
-        _missing("inflow", own)
-    if s["inflow"][other] is not None:
-        fail(f"'inflow.{other}' does not apply to geometry.kind = {kind!r}")
-    if kind == "tube" and s["inflow"]["outflow"] != "symmetric":
-        fail("'inflow.outflow' applies to the turek_hron channel; the tube's outlet is symmetric")
-
-
-def _tube(s: dict) -> None:
-    """The tube: 2D, rigid, its interface inside it."""
-    geo = s["geometry"]
-    if geo["kind"] != "tube":
-        return
-    if len(geo["box"]) != 2:
-        fail(f"'geometry.box' = {geo['box']}: the axisymmetric tube is 2D (length, radius)")
-    if "solid" in s["scene"]["physics"]:
-        fail("'scene.physics': the capillary tube is rigid, it has no 'solid' block")
-    if geo["solid_thickness"] is not None:
-        fail("'geometry.solid_thickness' is given but the tube has no solid")
-    if "interface" in s and not s["interface"]["x0"] < geo["box"][0]:
-        fail(f"'interface.x0' = {s['interface']['x0']:g} must be inside the tube "
-             f"(< {geo['box'][0]:g})")
-
-
-def _layer_solid(s: dict) -> None:
-    """On the layer, a solid block and a solid thickness come together, the layer in the box."""
-    geo = s["geometry"]
-    if geo["kind"] != "layer":
-        return
-    t = geo["solid_thickness"]
-    if "solid" not in s["scene"]["physics"]:
-        if t is not None:
-            fail("'geometry.solid_thickness' is given but scene.physics has no 'solid' block")
-        return
-    if t is None:
-        fail("missing key 'geometry.solid_thickness': the scene has a solid")
-    if t >= geo["box"][1]:
-        fail(f"'geometry.solid_thickness' = {t:g} must be smaller than the box height "
-             f"box[1] = {geo['box'][1]:g}")
-
-
-def _stiffness(s: dict) -> None:
-    """The solid's modulus: uniform E, or a linear profile from E_left to E_right."""
-    if "solid" not in s["scene"]["physics"]:
-        return
-    solid = s["solid"]
-    uniform = solid["E"] is not None
-    profile = solid["E_left"] is not None or solid["E_right"] is not None
-    if uniform == profile or (profile and None in (solid["E_left"], solid["E_right"])):
-        fail("'solid': give either E (uniform) or both E_left and E_right (linear in x)")
 
 
 def _step_sizes(s: dict) -> None:
@@ -246,162 +160,6 @@ def _step_sizes(s: dict) -> None:
              f"'numerics.dt' = {num['dt']:g}")
 
 
-def _resolution(s: dict) -> None:
-    """The mesh resolves the interface width: h_interface <= eps / MIN_POINTS_PER_EPS."""
-    eps, h = s["numerics"]["eps"], mesh_sizes(s)["h_interface"]
-    if "cahn_hilliard" in s["scene"]["physics"] and h > eps / MIN_POINTS_PER_EPS * (1 + 1e-12):
-        fail(f"'numerics.h_interface' = {h:g} does not resolve the interface width "
-             f"'numerics.eps' = {eps:g}: must be <= eps/{MIN_POINTS_PER_EPS:g} = "
-             f"{eps / MIN_POINTS_PER_EPS:g}")
-
-
-def _droplet_extent(s: dict) -> tuple[float, float, float]:
-    """x range and top of the initial droplet, a free one or a cap (its angle defaulted here)."""
-    d, eps = s["droplet"], s["numerics"]["eps"]
-    base = s["geometry"]["solid_thickness"] or 0.0
-    if d["y0"] is None:
-        if d["theta0_deg"] is None:
-            d["theta0_deg"] = (s["wetting"]["theta_deg"] if "wetting" in s
-                               else THETA0_WITHOUT_WETTING_DEG)
-        return cap_extent(d["R"], d["theta0_deg"], d["x0"], base)
-    if d["theta0_deg"] is not None:
-        fail("'droplet': give theta0_deg (a cap on the surface) or y0 (a free droplet), not both")
-    if d["y0"] - d["R"] - eps < 0:
-        fail(f"'droplet.y0' = {d['y0']:g}: a free droplet of radius {d['R']:g} must clear "
-             f"the surface by eps = {eps:g}")
-    return d["x0"] - d["R"], d["x0"] + d["R"], base + d["y0"] + d["R"]
-
-
-def _droplet_fits(s: dict) -> None:
-    """The initial droplet, with eps around it, inside the box."""
-    if "droplet" not in s:
-        return
-    d, eps, (Lx, Ly) = s["droplet"], s["numerics"]["eps"], s["geometry"]["box"][:2]
-    x_lo, x_hi, top = _droplet_extent(s)
-    if x_lo - eps < 0 or x_hi + eps > Lx:
-        fail(f"'droplet': the cap (x0 = {d['x0']:g}, R = {d['R']:g}, theta0 = "
-             f"{d['theta0_deg']:g} deg) spans x in [{x_lo:g}, {x_hi:g}]; with eps it must fit "
-             f"in [0, box[0] = {Lx:g}]")
-    if top + eps > Ly:
-        fail(f"'droplet': the cap reaches y = {top:g} (+ eps); the box height box[1] is {Ly:g}")
-
-
-def _clear_of_walls(s: dict) -> None:
-    """A cap's contact lines start farther from the side walls than the run's stop there
-    (after _droplet_fits, which defaults theta0_deg)."""
-    if "droplet" not in s or s["droplet"]["y0"] is not None:
-        return
-    d, eps, Lx = s["droplet"], s["numerics"]["eps"], s["geometry"]["box"][0]
-    half = d["R"] * math.sin(math.radians(d["theta0_deg"]))
-    x_lo, x_hi = d["x0"] - half, d["x0"] + half
-    gap = min(x_lo, Lx - x_hi) / eps
-    if gap <= d["stop_at_wall"]:
-        fail(f"'droplet.stop_at_wall' = {d['stop_at_wall']:g}: the cap's contact lines (x in "
-             f"[{x_lo:g}, {x_hi:g}]) start {gap:.3g} eps from a side wall, so the run would end "
-             f"at once; move 'droplet.x0' = {d['x0']:g} or lower 'droplet.stop_at_wall'")
-
-
-def _relaxed_cap_fits(s: dict) -> None:
-    """A cap started away from its contact angle still fits the box once relaxed to it."""
-    if "droplet" not in s or "wetting" not in s:
-        return
-    d, eps, geo = s["droplet"], s["numerics"]["eps"], s["geometry"]
-    theta = s["wetting"]["theta_deg"]
-    if d["y0"] is not None or theta == d["theta0_deg"]:
-        return
-    R_eq = relaxed_radius(d["R"], d["theta0_deg"], theta, len(geo["box"]))
-    x_lo, x_hi, top = cap_extent(R_eq, theta, d["x0"], geo["solid_thickness"] or 0.0)
-    if x_lo - eps < 0 or x_hi + eps > geo["box"][0] or top + eps > geo["box"][1]:
-        fail(f"'droplet.theta0_deg' = {d['theta0_deg']:g}: relaxed to 'wetting.theta_deg' = "
-             f"{theta:g} the cap spans x in [{x_lo:g}, {x_hi:g}], y up to {top:g}; with eps "
-             f"it must fit in the box {geo['box']}")
-
-
-#: a cap thinner than this many interface widths dissolves into the diffuse interface: across a
-#: film of thickness d the tanh profile's largest c is about tanh(d/ε) (< 1/2 below d = 0.55 ε);
-#: measured: θ = 15° at ε = 40 µm (height 0.14 ε) dissolves within a few steps (scripts/stability.py)
-MIN_CAP_HEIGHT_PER_EPS = 1.0
-
-
-def _droplet_thick(s: dict) -> None:
-    """A cap on the surface, as started and as relaxed to its contact angle, is at least
-    MIN_CAP_HEIGHT_PER_EPS interface widths high."""
-    if "droplet" not in s or s["droplet"]["y0"] is not None:
-        return
-    d, eps = s["droplet"], s["numerics"]["eps"]
-    shapes = [(d["R"], d["theta0_deg"], "droplet.theta0_deg")]
-    if "wetting" in s and s["wetting"]["theta_deg"] != d["theta0_deg"]:
-        theta = s["wetting"]["theta_deg"]
-        shapes.append((relaxed_radius(d["R"], d["theta0_deg"], theta, len(s["geometry"]["box"])),
-                       theta, "wetting.theta_deg"))
-    for R, theta, key in shapes:
-        height = R * (1 - math.cos(math.radians(theta)))
-        if height < MIN_CAP_HEIGHT_PER_EPS * eps:
-            fail(f"'{key}' = {theta:g}: the cap of radius {R:g} is {height:.3g} high, less than "
-                 f"{MIN_CAP_HEIGHT_PER_EPS:g} x 'numerics.eps' = {eps:g}: the phase field would "
-                 f"dissolve it; lower eps or enlarge 'droplet.R'")
-
-
-def _droplet_path(s: dict) -> None:
-    """The droplet's path is an x range inside the box."""
-    if "droplet" not in s or not s["droplet"]["path"]:
-        return
-    a, b = s["droplet"]["path"]
-    Lx = s["geometry"]["box"][0]
-    if not (0 <= a < b <= Lx):
-        fail(f"'droplet.path' = {s['droplet']['path']} must satisfy 0 <= a < b <= box[0] = {Lx:g}")
-
-
-def _follow_interface(s: dict) -> None:
-    """Remeshing around the interface: a droplet on a layer (time-stepped: a phase field is),
-    unmirrored mesh."""
-    if not s["numerics"]["follow_interface"]:
-        return
-    why = ("the scene has no droplet" if "droplet" not in s else
-           f"geometry.kind is {s['geometry']['kind']!r}, not 'layer'"
-           if s["geometry"]["kind"] != "layer" else
-           "geometry.symmetric_mesh is true (a remesh is not mirrored)"
-           if s["geometry"]["symmetric_mesh"] else None)
-    if why:
-        fail(f"'numerics.follow_interface' = true needs a droplet on a layer: {why}")
-
-
-def _symmetric_mesh(s: dict) -> None:
-    """The mirrored mesh: a 2D layer with the droplet and its path centred."""
-    geo = s["geometry"]
-    if not geo["symmetric_mesh"]:
-        return
-    Lx, mid = geo["box"][0], geo["box"][0] / 2
-    if "droplet" in s:
-        d = s["droplet"]
-        a, b = d["path"] or (mid, mid)
-        if abs(d["x0"] - mid) > 1e-12 * Lx or abs(a + b - Lx) > 1e-12 * Lx:
-            fail(f"'geometry.symmetric_mesh' = true needs the droplet (x0 = {d['x0']:g}) and "
-                 f"its path centred at box[0]/2 = {mid:g}")
-    if len(geo["box"]) != 2:
-        fail("'geometry.symmetric_mesh' = true is available in 2D only")
-    if geo["kind"] == "tube":
-        fail("'geometry.symmetric_mesh' applies to the layer box, not the tube")
-
-
-def _half_domain(s: dict) -> None:
-    """The half domain: a 3D layer whose scene is symmetric about z = box[2]/2 (the droplet
-    is centred there; a fiber family must lie in the x-y plane or along z)."""
-    geo = s["geometry"]
-    if not geo["half_domain"]:
-        return
-    if geo["kind"] != "layer" or len(geo["box"]) != 3:
-        fail(f"'geometry.half_domain' = true needs a 3D layer box (kind {geo['kind']!r}, "
-             f"box {geo['box']})")
-    for i, fam in enumerate([s["fibers"]] + s["fibers"]["additional"] if "fibers" in s else []):
-        a = fam["direction"]
-        if a is not None and abs(a[2]) > 1e-12 * math.hypot(*a) and math.hypot(a[0], a[1]) > 0:
-            where = "fibers" if i == 0 else f"fibers.additional[{i - 1}]"
-            fail(f"'{where}.direction' = {a} is neither in the x-y plane nor along z: the "
-                 f"layer is not symmetric about z = box[2]/2, so 'geometry.half_domain' = true "
-                 f"would be wrong")
-
-
 def _mesh_motion(s: dict) -> None:
     """A solid in a fluid needs the mesh_motion block: the fluid's equations are in ALE form
     on the mesh the solid moves."""
@@ -410,42 +168,7 @@ def _mesh_motion(s: dict) -> None:
         fail("a deformable solid in a fluid needs the 'mesh_motion' block")
 
 
-def _solid_alone(s: dict) -> None:
-    """A solid without a fluid is the channel's flag (the CSM cases), loaded by gravity alone:
-    the other geometries' boundaries belong to a fluid."""
-    physics = s["scene"]["physics"]
-    if "solid" not in physics or "navier_stokes" in physics:
-        return
-    if s["geometry"]["kind"] != "turek_hron":
-        fail(f"a solid without a fluid ('scene.physics' = {physics}) is available on the "
-             f"turek_hron channel only, not on geometry.kind = {s['geometry']['kind']!r}")
-    if s["inflow"]["mean_velocity"] != 0:
-        fail(f"'inflow.mean_velocity' = {s['inflow']['mean_velocity']:g}: without a fluid "
-             "('navier_stokes') nothing flows; it must be 0")
-
-
-def _static_wetting(s: dict) -> None:
-    """On a solid the wall condition is static (D_w = 0): the dynamic one is implemented on
-    rigid walls only."""
-    if "solid" in s["scene"]["physics"] and "wetting" in s and s["wetting"]["D_w"] > 0:
-        fail("on a deformable solid the wetting condition is static ('wetting.D_w' = 0)")
-
-
-def _surface_energy(s: dict) -> None:
-    """The surface stress needs a solid surface energy that is nowhere negative: under the
-    liquid γ_SL = γ_SV − γ cos θ ≥ 0 (a negative surface stress compresses the surface, whose
-    short waves then grow without bound)."""
-    if "surface_stress" not in s:
-        return
-    gamma_sv, gamma = s["surface_stress"]["gamma_sv"], s["fluid"]["gamma"]
-    theta = s["wetting"]["theta_deg"]
-    gamma_sl = gamma_sv - gamma * math.cos(math.radians(theta))
-    if gamma_sl < 0:
-        fail(f"'surface_stress.gamma_sv' = {gamma_sv:g} N/m: the wetted surface's energy "
-             f"gamma_SV - gamma cos(theta) = {gamma_sl:.3g} N/m is negative at "
-             f"'wetting.theta_deg' = {theta:g}; gamma_sv must be >= "
-             f"{gamma * math.cos(math.radians(theta)):.4g} N/m")
-
+# --- the linear solver's ------------------------------------------------------------------------
 
 def field_groups(physics: list) -> list[list[str]]:
     """The unknown fields of the blocks `physics` in the residual's order, grouped: the fields
@@ -453,7 +176,6 @@ def field_groups(physics: list) -> list[list[str]]:
     one group, e.g. [["v", "p", "u"], ["c", "mu"]]. The fieldsplit preconditioner's default
     blocks: a shared field is a strong coupling (split apart, the fluid and the solid take
     GMRES hundreds of iterations; the phase field apart 6-16; docs/studies/block-preconditioning.md)."""
-    from fibrotaxis.blocks import BLOCKS
     groups: list[list[str]] = []
     for block in (BLOCKS[b] for b in BLOCKS if b in physics):
         names = [f.name for f in block.fields]
@@ -531,9 +253,16 @@ def _fieldsplit_schur(s: dict) -> None:
                  f"complement of p); {entry!r} is not")
 
 
-#: the cross-key rules, in the order they are checked (the first failure is reported)
-RULES = (_required_numbers, _time_keys, _channel_keys, _inflow, _tube, _layer_solid, _stiffness,
-         _step_sizes, _resolution, _droplet_fits, _clear_of_walls, _relaxed_cap_fits,
-         _droplet_thick, _droplet_path, _follow_interface, _symmetric_mesh, _half_domain,
-         _mesh_motion, _solid_alone, _static_wetting, _surface_energy, _fieldsplit,
-         _fieldsplit_schur)
+#: the scene's cross-key rules on its geometry and numerics, in the order they are checked (the
+#: first failure is reported)
+RULES = (_required_numbers, _time_keys, channel_keys, inflow, tube, layer_solid, _step_sizes,
+         resolution, droplet_fits, clear_of_walls, relaxed_cap_fits, droplet_thick, droplet_path,
+         follow_interface, symmetric_mesh, half_domain, _mesh_motion, solid_alone)
+#: the rules of the linear solver, checked after the blocks' own
+SOLVER_RULES = (_fieldsplit, _fieldsplit_schur)
+
+
+def checked_rules() -> list:
+    """Every cross-key rule in the order :func:`validate` checks them (a block's only when the
+    scene uses the block)."""
+    return [*RULES, *(rule for block in BLOCKS.values() for rule in block.rules), *SOLVER_RULES]

@@ -1,9 +1,8 @@
 """What a scene may contain: every section with its keys, and which sections a scene has.
 
-The core sections are declared here; the physics blocks (`fibrotaxis.blocks`) bring their own
-sections (fluid, solid, fibers, wetting), added by :func:`schema`. The blocks are read lazily,
-inside the functions: they import `fibrotaxis.blocks.keys`, which imports this package, so the
-scene must import cleanly before (or while) the blocks are.
+The core sections are declared here; the physics blocks (`fibrotaxis.blocks`, a stage below:
+they never import the scene) bring their own sections (fluid, solid, fibers, wetting,
+surface_stress), added by :func:`schema`.
 """
 
 from __future__ import annotations
@@ -13,10 +12,11 @@ from typing import NoReturn
 from fibrotaxis.solve import tolerances as T
 from fibrotaxis.geometry import RESOLUTIONS
 
+from fibrotaxis.blocks import BLOCKS
 from fibrotaxis.blocks.keys import (FLOAT, REQUIRED, Key, choice, closed_interval, each, non_negative,
-                   open_interval, positive)
+                                    open_interval, positive)
 
-__all__ = ["SceneError", "fail", "GEOMETRY_KINDS", "ALWAYS", "schema", "section_keys",
+__all__ = ["SceneError", "fail", "missing", "GEOMETRY_KINDS", "ALWAYS", "schema", "section_keys",
            "physics_blocks", "block_needs", "wanted_sections", "section_use"]
 
 
@@ -26,6 +26,11 @@ class SceneError(ValueError):
 
 def fail(message: str) -> NoReturn:
     raise SceneError(message)
+
+
+def missing(section: str, key: str) -> NoReturn:
+    """Fail on a key the scene needs and leaves out, saying what it is."""
+    fail(f"missing key '{section}.{key}': {section_keys(section)[key].doc}")
 
 
 #: geometry kinds, each with its mesh builder (fibrotaxis.meshes) and boundary conditions
@@ -225,28 +230,21 @@ _CORE: dict[str, dict[str, Key]] = {
 }
 
 
-def _blocks() -> dict:
-    """The registered physics blocks, imported on first use (see the module's doc)."""
-    from fibrotaxis.blocks import BLOCKS
-    return BLOCKS
-
-
 def physics_blocks() -> tuple[str, ...]:
     """The names of the physics blocks a scene may compose, in the residual's order."""
-    return tuple(_blocks())
+    return tuple(BLOCKS)
 
 
 def block_needs(name: str) -> tuple[str, ...]:
     """The blocks that block `name` needs to be present as well."""
-    return _blocks()[name].needs
+    return BLOCKS[name].needs
 
 
 def schema() -> dict[str, dict[str, Key]]:
     """Every section's keys: [scene], the registered blocks' sections, the other core ones."""
-    blocks = _blocks()
     out = {"scene": dict(_SCENE, physics=Key(list, REQUIRED, None,
-                                             "physics blocks used: " + ", ".join(blocks)))}
-    for block in blocks.values():
+                                             "physics blocks used: " + ", ".join(BLOCKS)))}
+    for block in BLOCKS.values():
         out.update({section: block.keys.get(section, {}) for section in block.sections})
     out.update(_CORE)
     return out
@@ -259,10 +257,9 @@ def section_keys(section: str) -> dict[str, Key]:
 
 def wanted_sections(physics, kind: str) -> set[str]:
     """The sections a scene with these (known) blocks and geometry kind has, exactly."""
-    blocks = _blocks()
     wanted = set(ALWAYS)
     for name in physics:
-        wanted.update(blocks[name].sections)
+        wanted.update(BLOCKS[name].sections)
     for section, (block, on_layer) in _CONDITIONAL.items():
         if (block is None or block in physics) and (kind == "layer") == on_layer:
             wanted.add(section)
@@ -277,4 +274,4 @@ def section_use(section: str) -> str:
         block, on_layer = _CONDITIONAL[section]
         where = "geometry.kind = 'layer'" if on_layer else "geometry.kind other than 'layer'"
         return f"block '{block}' with {where}" if block else where
-    return " and ".join(f"block '{b.name}'" for b in _blocks().values() if section in b.sections)
+    return " and ".join(f"block '{b.name}'" for b in BLOCKS.values() if section in b.sections)

@@ -11,6 +11,8 @@ from typing import Any
 
 from fibrotaxis.geometry import mesh_sizes, resolved_length
 
+from fibrotaxis.blocks import fibers
+
 from fibrotaxis.scene.load import apply_overrides, edit_physics, read_raw
 from fibrotaxis.scene.rules import strip_none, sweep_points, validate
 
@@ -50,10 +52,7 @@ class Scene:
 
     @property
     def fiber_families(self) -> list[dict]:
-        if "fibers" not in self.data:
-            return []
-        f = self.data["fibers"]
-        return [{k: v for k, v in f.items() if k != "additional"}] + list(f["additional"])
+        return fibers.families(self.data)
 
     def mesh_sizes(self) -> dict[str, float]:
         return mesh_sizes(self.data)
