@@ -1,5 +1,7 @@
-"""docs/extending.md's example block, run as written: registered, a box of fluid at rest under
-gravity stays at rest with the hydrostatic pressure (a linear pressure is exact in P1)."""
+"""docs/extending.md's example block, run as written: registered, its key's range and its rule
+refuse a bad gravity, its scaled input is in the dimensionless description, and a box of fluid
+at rest under gravity stays at rest with the hydrostatic pressure (a linear pressure is exact in
+P1)."""
 
 import re
 import types
@@ -38,6 +40,8 @@ BOX = {
 def test_a_registered_block_is_a_scene_key_and_a_term(gravity_block):
     with pytest.raises(scene.SceneError, match="gravity"):
         scene.validate(dict(BOX, gravity={"g": [0.0, float("inf")]}))
+    with pytest.raises(scene.SceneError, match=r"'gravity.g' = \[0.0, -9.81, 0.0\] must have 2"):
+        scene.validate(dict(BOX, gravity={"g": [0.0, -9.81, 0.0]}))
     s = scene.Scene(scene.validate(BOX), "hydrostatic")
     problem = P.build(s)
     P.set_initial_state(problem)
@@ -45,6 +49,7 @@ def test_a_registered_block_is_a_scene_key_and_a_term(gravity_block):
     assert step(problem.ga, P.newton_solver(problem)).converged
     d = problem.dimless
     g_star = 9.81 * d.length / d.velocity**2
+    assert d.gravity.g == (0.0, -g_star) and d.as_dict()["gravity"] == {"g": [0.0, -g_star]}
     H = problem.dimless.geometry.box[1]
     Y = problem.fields.split(problem.ga.y_n)
     x = ufl.SpatialCoordinate(problem.mesh)
