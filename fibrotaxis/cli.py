@@ -4,13 +4,14 @@
     fibrotaxis params SCENE [--set k=v ...] [--json]
     fibrotaxis mesh SCENE --out DIR [--set k=v ...] [--resolution coarse|medium|fine|finest]
     fibrotaxis run SCENE [--set k=v ...] [--out DIR] [--t-end SECONDS] [--resolution ...]
-                   [--checkpoint-every N] [--max-wall SECONDS]
+                   [--checkpoint-every N] [--max-wall SECONDS] [--overwrite]
     fibrotaxis run --restart DIR [--t-end SECONDS] [--max-wall SECONDS]
                                                    continue a run from its last checkpoint
     fibrotaxis plot DIR [DIR ...]                  redraw a run's pictures from its files
 
-SCENE is a built-in name or a path to a TOML file. A scene that cannot be run is reported in one
-line on stderr with exit status 2, before any compute. A run that did not reach its end (a
+SCENE is a built-in name or a path to a TOML file. A scene that cannot be run, a flag out of its
+range and an --out that holds a run (without --overwrite) are reported in one line on stderr with
+exit status 2, before any compute. A run that did not reach its end (a
 guard, the step floor, the wall limit) exits with status 1, its summary saying why; one whose
 outputs could not be written (a full disk) with status 3, naming its last checkpoint.
 """
@@ -21,7 +22,9 @@ import argparse
 import json
 import sys
 
+from fibrotaxis.flags import Parser, positive, positive_int
 from fibrotaxis.parameters import dissolution
+from fibrotaxis.run.folder import held_run, move_aside
 from fibrotaxis.scene import RESOLUTIONS, SceneError, builtin_names, load
 
 #: interface widths per mesh size at the contact lines below which they pin on a deformable wall
@@ -81,6 +84,7 @@ def cmd_params(args) -> int:
 
 def cmd_mesh(args) -> int:
     scene = _load(args)
+    _claim_folder(args.out, args.overwrite)
     from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
     from fibrotaxis.run import output
     from fibrotaxis.problem.mesh import build_mesh
@@ -152,9 +156,24 @@ def contact_line_warning(scene) -> str | None:
             f"eps = 40 um); {fix}")
 
 
+def _claim_folder(out, overwrite: bool) -> None:
+    """Stop before any compute if `out` holds a run, unless asked to replace it: then the old run
+    is moved aside to `out`.previous (rank 0), whole until the user removes it."""
+    held = held_run(out)
+    if held is None:
+        return
+    if not overwrite:
+        raise SceneError(f"{out} holds a run ({held}): --restart {out} goes on from it, "
+                         f"--overwrite replaces it (keeping it as {out}.previous), or give "
+                         "another --out")
+    from mpi4py import MPI
+    comm = MPI.COMM_WORLD
+    if comm.rank == 0:
+        print(f"fibrotaxis: the run in {out} ({held}) moved to {move_aside(out)}", flush=True)
+    comm.barrier()
+
+
 def cmd_run(args) -> int:
-    if args.max_wall is not None and not args.max_wall > 0:
-        raise SceneError(f"--max-wall = {args.max_wall!r}: must be > 0 (seconds of wall time)")
     if args.restart:
         return _restart(args)
     if args.scene is None:
@@ -167,6 +186,7 @@ def cmd_run(args) -> int:
     from fibrotaxis.parameters import dimensionless
     from fibrotaxis.run.driver import OutputFailure, run_scene
     out = args.out or f"results/{scene.name}"
+    _claim_folder(out, args.overwrite)
     output.say(f"scene {scene.name}: physics {', '.join(scene.physics)}\n"
                + dimensionless(scene).describe())
     for warning in (contact_line_warning(scene), stiff_fiber_warning(scene),
@@ -185,7 +205,8 @@ def _restart(args) -> int:
     given = [flag for flag, value in (("SCENE", args.scene), ("--set", args.overrides),
                                       ("--resolution", args.resolution), ("--out", args.out),
                                       ("--with", args.add), ("--without", args.remove),
-                                      ("--checkpoint-every", args.checkpoint_every)) if value]
+                                      ("--checkpoint-every", args.checkpoint_every),
+                                      ("--overwrite", args.overwrite)) if value]
     if given:
         raise SceneError(f"--restart continues the run as it was set up: {', '.join(given)} "
                          "cannot be given with it (only --t-end and --max-wall)")
@@ -225,7 +246,7 @@ def _report(scene, summary: dict, out) -> int:
 
 
 def cmd_plot(args) -> int:
-    from fibrotaxis.analysis.figures import plot_run
+    from fibrotaxis.analysis.pictures import plot_run
     for folder in args.folders:
         try:
             drawn = plot_run(folder)
@@ -236,7 +257,7 @@ def cmd_plot(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="fibrotaxis", description=__doc__.split("\n\n")[0])
+    parser = Parser(prog="fibrotaxis", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("scenes", help="list the built-in scenes").set_defaults(func=cmd_scenes)
     p = sub.add_parser("params", help="print the dimensionless numbers of a scene")
@@ -246,25 +267,32 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("mesh", help="build a scene's mesh; write XDMF with tags and a PNG")
     _scene_args(p)
     p.add_argument("--out", required=True, help="output folder")
+    _overwrite_arg(p)
     p.set_defaults(func=cmd_mesh)
     p = sub.add_parser("run", help="run a scene; write summary, time series, fields, pictures")
     _scene_args(p, optional=True)
     p.add_argument("--out", help="output folder (default results/SCENE)")
-    p.add_argument("--t-end", type=float, help="end time [s] (default numerics.t_end; with "
-                   "--restart the run's own)")
-    p.add_argument("--checkpoint-every", type=int, metavar="N",
+    p.add_argument("--t-end", type=positive("seconds"), help="end time [s] (default "
+                   "numerics.t_end; with --restart the run's own)")
+    p.add_argument("--checkpoint-every", type=positive_int("accepted steps"), metavar="N",
                    help="a checkpoint every N accepted steps (outputs.checkpoint_every)")
-    p.add_argument("--max-wall", type=float, metavar="SECONDS",
+    p.add_argument("--max-wall", type=positive("seconds of wall time"), metavar="SECONDS",
                    help="stop after the step that passes this much wall time, a checkpoint "
                    "written (exit status 1; --restart goes on)")
     p.add_argument("--restart", metavar="DIR",
                    help="continue the run in DIR from its last checkpoint, writing into DIR")
+    _overwrite_arg(p)
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("plot", help="redraw the pictures of run folders from their files "
                        "(no dolfinx needed): history.png, droplet.png")
     p.add_argument("folders", nargs="+", metavar="DIR", help="run output folder")
     p.set_defaults(func=cmd_plot)
     return parser
+
+
+def _overwrite_arg(p) -> None:
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace the run the output folder holds (it is moved to DIR.previous)")
 
 
 def main(argv: list[str] | None = None) -> int:

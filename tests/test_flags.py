@@ -53,6 +53,10 @@ MALFORMED = [
     (("mesh", "fig3", "--out", "HELD"), "--overwrite replaces it"),
     (("mesh", "fig3"), "the following arguments are required: --out"),
     (("params", "fig3", "--set", "fibers.k1=-1"), "'fibers.k1' = -1 is outside the allowed range"),
+    (("params", "fig3", "--set", "solid.E=inf"), "'solid.E' = inf is outside the allowed range: "
+     "must be a finite number > 0"),
+    (("params", "fig3", "--set", "droplet.x0=-inf"), "'droplet.x0' = -inf is outside the allowed"),
+    (("params", "fig3", "--set", "geometry.box=[1e-3, inf]"), "a list of finite numbers"),
     (("plot", "OUT"), "OUT"),
     ((FIG, "--jobs", "0"), "--jobs: 0 is outside the allowed range: an integer >= 1 (cores)"),
     ((FIG, "--ranks", "-2"), "--ranks: -2 is outside the allowed range"),

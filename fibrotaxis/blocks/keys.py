@@ -61,8 +61,8 @@ def each(check_one, lengths=None):
         if lengths is not None and len(v) not in lengths:
             return counted + "numbers"
         for x in v:
-            if not isinstance(x, (int, float)) or isinstance(x, bool):
-                return "a list of numbers"
+            if not isinstance(x, (int, float)) or isinstance(x, bool) or not math.isfinite(x):
+                return "a list of finite numbers"
             bad = check_one(x)
             if bad:
                 return "a list of numbers " + bad

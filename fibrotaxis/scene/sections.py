@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import difflib
+import math
 from typing import Any
 
 from fibrotaxis.blocks.keys import FLOAT, REQUIRED, Key
@@ -23,6 +24,9 @@ def _check_value(full: str, value: Any, key: Key) -> Any:
     if isinstance(value, bool) and bool not in kinds or not isinstance(value, kinds):
         wanted = " or ".join(k.__name__ for k in kinds)
         fail(f"'{full}' = {value!r} has type {type(value).__name__}; expected {wanted} ({key.doc})")
+    if isinstance(value, float) and not math.isfinite(value):   # no key means anything by inf or nan
+        fail(f"'{full}' = {value!r} is outside the allowed range: must be a finite number"
+             + (f" {key.allowed()}" if key.allowed() and key.allowed() != "finite" else ""))
     bad = key.check(value) if key.check is not None else None
     if bad:
         fail(f"'{full}' = {value!r} is outside the allowed range: must be {bad}")

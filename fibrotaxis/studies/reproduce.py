@@ -12,8 +12,9 @@ import shlex
 import sys
 from pathlib import Path
 
+from fibrotaxis.flags import Parser, positive, positive_int
 from fibrotaxis.run.output import say
-from fibrotaxis.scene import SceneError
+from fibrotaxis.scene import RESOLUTIONS, SceneError
 from fibrotaxis.studies.sweep import Plan, SweepBusy, gather, snakemake
 
 __all__ = ["PAPER", "QUICK", "parser", "output_folder", "plan", "execute", "execute_one",
@@ -54,17 +55,18 @@ QUICK = {"set": ["numerics.eps=40e-6", "numerics.resolution=coarse",
 def parser(figure: str, doc: str, follow: bool = True) -> argparse.ArgumentParser:
     """The figure scripts' common options. `follow`: the default mesh's fine band follows the
     droplet (scenes on a symmetric mesh cannot)."""
-    p = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--resolution", default="fine",
+    p = Parser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--resolution", default="fine", choices=list(RESOLUTIONS),
                    help="mesh preset (default fine: h = eps/4.5, where the velocity converges "
                         "at the paper's eps; docs/studies/convergence.md)")
-    p.add_argument("--eps", type=float, help="interface width [m] (default: the paper's)")
-    p.add_argument("--t-end", type=float, help="end time [s] (default: the paper's)")
+    p.add_argument("--eps", type=positive("m"), help="interface width [m] (default: the paper's)")
+    p.add_argument("--t-end", type=positive("s"), help="end time [s] (default: the paper's)")
     p.add_argument("--out", type=Path, help=f"output folder (default results/{figure})")
     p.add_argument("--quick", action="store_true",
                    help="a tiny unresolved setting that runs the pipeline in seconds (CI)")
-    p.add_argument("--jobs", type=int, default=1, help="cores for the runs (Snakemake --cores)")
-    p.add_argument("--ranks", type=int, default=1, help="MPI ranks per run")
+    p.add_argument("--jobs", type=positive_int("cores"), default=1,
+                   help="cores for the runs (Snakemake --cores)")
+    p.add_argument("--ranks", type=positive_int("MPI ranks"), default=1, help="MPI ranks per run")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="any further scene override (repeatable)")
     p.add_argument("--with", dest="add", action="append", default=[], metavar="BLOCK",
@@ -90,7 +92,17 @@ def output_folder(args) -> Path:
 
 def plan(args, scene: str, grid: dict | None = None, quick_grid: dict | None = None) -> Plan:
     """The runs behind a figure: `scene` at each point of `grid` (None: the scene's own sweep,
-    or one run), with the command line's settings; `quick_grid` replaces the grid at --quick."""
+    or one run), with the command line's settings; `quick_grid` replaces the grid at --quick.
+    A plan that cannot run stops here, before any run, as `fibrotaxis run` does: one line,
+    exit status 2."""
+    try:
+        return _plan(args, scene, grid, quick_grid)
+    except SceneError as err:
+        print(f"{Path(sys.argv[0]).name}: error: {err}", file=sys.stderr)
+        sys.exit(2)
+
+
+def _plan(args, scene: str, grid: dict | None, quick_grid: dict | None) -> Plan:
     if args.grid:
         grid = _grid(args.grid)
     if args.quick:
@@ -105,12 +117,8 @@ def plan(args, scene: str, grid: dict | None = None, quick_grid: dict | None = N
         sets.append(f"numerics.eps={args.eps!r}")
     if args.t_end is not None:
         t_end = args.t_end
-    try:
-        return Plan(scene=scene, out=output_folder(args), set=sets + list(args.overrides),
-                    add=args.add, remove=args.remove, grid=grid, t_end=t_end, ranks=args.ranks)
-    except SceneError as err:  # before any run, as `fibrotaxis run` does: one line, status 2
-        print(f"error: {err}", file=sys.stderr)
-        sys.exit(2)
+    return Plan(scene=scene, out=output_folder(args), set=sets + list(args.overrides),
+                add=args.add, remove=args.remove, grid=grid, t_end=t_end, ranks=args.ranks)
 
 
 def _grid(items: list[str]) -> dict:
@@ -119,6 +127,8 @@ def _grid(items: list[str]) -> dict:
     grid = {}
     for item in items:
         key, _, values = item.partition("=")
+        if not key or not values or "" in values.split(","):
+            raise SceneError(f"--grid {item!r}: expected KEY=V1,V2,... (e.g. --grid fibers.k1=1e3,6e3)")
         grid[key] = [parse_override(f"{key}={v}")[1] for v in values.split(",")]
     return grid
 
