@@ -1,11 +1,12 @@
 """Exact checkpoints of a time-stepped run, and the restart from one (`fibrotaxis run --restart
 DIR`). Knows files and ranks, not physics: the run hands it its parts' states.
 
-A checkpoint holds everything the rest of the run depends on, so that a restarted run continues
-as the uninterrupted one would, to round-off: the integrator's state (y_n, ẏ_n, the error
-estimate's last states, the tracked J c and its rate, t, Δt), the step the controller chose
-next and the controller's own state, the recorder's rows, counters and budgets, the writers'
-counters, the remeshes so far, and the mesh's builder spec. The mesh is not stored but rebuilt
+A checkpoint holds everything the rest of the run depends on (`RunState`, the one place its
+schema is written and read), so that a restarted run continues as the uninterrupted one would,
+to round-off: the integrator's state (y_n, ẏ_n, the error estimate's last states, the tracked
+J c and its rate, t, Δt), the step the controller chose next and the controller's own state,
+the recorder's rows, counters and budgets, the writers' counters, the remeshes so far, and the
+mesh's builder spec and cell partition. The mesh is not stored but rebuilt
 from its spec: gmsh and the partitioner are deterministic for one spec, one version and one
 number of ranks, and a fingerprint of each rank's mesh checks that the rebuilt one is the same.
 A restart on another number of ranks is refused.
@@ -32,6 +33,7 @@ import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from mpi4py import MPI
@@ -39,8 +41,8 @@ from mpi4py import MPI
 from fibrotaxis import compat
 from fibrotaxis.run.output import replace_file
 
-__all__ = ["POINTER", "CheckpointError", "Checkpoint", "Schedule", "write", "read", "fingerprint",
-           "split", "join"]
+__all__ = ["POINTER", "CheckpointError", "Checkpoint", "RunState", "Schedule", "write", "read",
+           "fingerprint", "split", "join"]
 
 #: the file naming the last complete checkpoint
 POINTER = "checkpoint.json"
@@ -55,6 +57,57 @@ class Checkpoint:
     """What `read` gives: the parts' states (as `write` took them) and this rank's arrays."""
     state: dict
     arrays: dict[str, np.ndarray]
+
+
+@dataclass
+class RunState:
+    """A run after an accepted step, as its checkpoint holds it: `write` puts it in the files and
+    `read` takes it back, the one place each that knows which part goes where."""
+    #: the integrator's `state()`: t, its constants (Δt among them), y_n, ẏ_n, history, tracked
+    integrator: dict
+    #: this rank's cell partition (offsets, destinations), replayed by the mesh's rebuild
+    partition: tuple[np.ndarray, np.ndarray]
+    spec: Any                    # the mesh's builder spec
+    fingerprints: list[str]      # every rank's `fingerprint` of the mesh, in rank order
+    policy: dict                 # the step controller's own state (its attributes)
+    dt_next: float | None        # the step the controller chose next
+    t_end: float | None          # the end the run was started (or last continued) with
+    extremes: dict               # the guard's measures' extremes so far
+    recorder: dict               # the recorder's `state()`: rows, counters, budgets
+    outputs: dict                # the writers' state: counters, profiles, field parts
+    remeshes: list               # the remeshes so far (InterfaceFollower.events)
+
+    @property
+    def step(self) -> int:
+        """The accepted steps it follows."""
+        return self.recorder["steps"]
+
+    @property
+    def t(self) -> float:
+        return self.integrator["t"]
+
+    def write(self, out: Path, comm=MPI.COMM_WORLD) -> Path:
+        """Write it as the checkpoint of its step (collective; the module's `write`)."""
+        integrator, arrays = split(self.integrator)
+        arrays["partition_offsets"], arrays["partition_cells"] = self.partition
+        state = {"integrator": integrator, "policy": self.policy, "dt_next": self.dt_next,
+                 "t_end": self.t_end, "extremes": self.extremes, "recorder": self.recorder,
+                 "outputs": self.outputs, "remeshes": self.remeshes, "spec": self.spec,
+                 "fingerprints": self.fingerprints}
+        return write(out, self.step, state, arrays, comm)
+
+    @classmethod
+    def read(cls, out: Path, comm=MPI.COMM_WORLD) -> RunState:
+        """The last complete checkpoint of the run in `out`, for this rank (collective)."""
+        got = read(out, comm)
+        state, arrays = got.state, got.arrays
+        return cls(integrator=join(state["integrator"], arrays),
+                   partition=(arrays["partition_offsets"], arrays["partition_cells"]),
+                   spec=state["spec"], fingerprints=state["fingerprints"],
+                   policy=state["policy"], dt_next=state["dt_next"], t_end=state["t_end"],
+                   # a checkpoint older than the extremes has none
+                   extremes=state.get("extremes", {}), recorder=state["recorder"],
+                   outputs=state["outputs"], remeshes=state["remeshes"])
 
 
 def split(integrator: dict) -> tuple[dict, dict[str, np.ndarray]]:

@@ -11,6 +11,8 @@ from mpi4py import MPI
 from fibrotaxis import problem as P
 from fibrotaxis.run import checkpoint
 from fibrotaxis.run import output
+from fibrotaxis.run.checkpoint import RunState
+from fibrotaxis.run.fields import FieldSeries
 from fibrotaxis.time.guards import StateGuard
 from fibrotaxis.meshes import build as build_mesh
 from fibrotaxis.parameters import dimensionless
@@ -21,67 +23,6 @@ from fibrotaxis.time.steady import continuation
 from fibrotaxis.time.stepping import Step, StepFailure, march
 
 __all__ = ["run_scene", "resume", "OutputFailure", "WallLimit"]
-
-
-class _Outputs:
-    """The writers of one run, fed after every accepted step. `state`: a restart's (`state()`
-    of the run it continues): the time series is rewritten up to the checkpoint and the fields
-    go on in a new file."""
-
-    def __init__(self, problem, recorder, out: Path, every: int, state: dict | None = None):
-        comm = problem.mesh.comm
-        self.problem, self.recorder, self.every, self.steps = problem, recorder, every, 0
-        self.out, self.segments = out, 0
-        self.series = output.TimeSeriesWriter(out / "timeseries.csv", recorder.columns, comm,
-                                              recorder.rows)
-        L_um = recorder.d.length * 1e6
-        #: a droplet run's point sets at the field times: the solid surface and the c = 1/2 line
-        self.profiles = {} if not hasattr(recorder, "surface") else {
-            "profiles": (recorder.surface, output.ProfileWriter(
-                out / "interface.csv", ["X", "x", "y", "uy"], L_um, comm)),
-            "outlines": (recorder.outline, output.ProfileWriter(
-                out / "droplet.csv", ["x", "y"], L_um, comm))}
-        if state is not None:
-            self.steps, self.segments = state["steps"], state["segments"] + 1
-            for key, (_, writer) in self.profiles.items():
-                writer.profiles = state.get(key, [])
-        self.fields = output.FieldWriter(problem, self._fields_path()) if every else None
-
-    def _fields_path(self) -> Path:
-        """fields.xdmf, then fields-<k>.xdmf after the k-th remesh or restart (an XDMF series
-        holds one mesh, and a killed run's file may end mid-write)."""
-        return self.out / (f"fields-{self.segments}.xdmf" if self.segments else "fields.xdmf")
-
-    def state(self) -> dict:
-        return dict({"steps": self.steps, "segments": self.segments},
-                    **{key: list(writer.profiles) for key, (_, writer) in self.profiles.items()})
-
-    def rebind(self, problem) -> None:
-        """Go on with a rebuilt problem: its fields go to a new file."""
-        if self.fields is not None:
-            self.segments += 1
-            self.fields = output.FieldWriter(problem, self._fields_path())
-        self.problem = problem
-
-    def __call__(self, row: dict) -> None:
-        self.series.write(row)
-        self.steps += 1
-        if self.every and self.steps % self.every == 0:
-            self._write_fields()
-
-    def _write_fields(self) -> None:
-        t = self.problem.ga.t
-        self.fields.write(t)
-        for measure, writer in self.profiles.values():
-            writer.add(t * self.recorder.d.time, measure())
-
-    def close(self) -> None:
-        """The final state's fields (always), then close the files."""
-        if self.every and self.steps and self.fields.written_at != self.problem.ga.t:
-            self._write_fields()
-        self.series.close()
-        for _, writer in self.profiles.values():
-            writer.close()
 
 
 class WallLimit(RuntimeError):
@@ -104,7 +45,8 @@ class _Run:
     all of them move to the rebuilt problem. From a checkpoint (`restart`) every part takes
     its saved state."""
 
-    def __init__(self, scene, comm, dimless, out: Path, t_end, restart=None, max_wall_s=None):
+    def __init__(self, scene, comm, dimless, out: Path, t_end, restart: RunState | None = None,
+                 max_wall_s=None):
         self.out, self.t_end = out, t_end
         self.max_wall_s, self.started = max_wall_s, time.perf_counter()
         self.stop_gap = scene["droplet"]["stop_at_wall"] if "droplet" in scene else 0.0
@@ -117,29 +59,46 @@ class _Run:
         self.guard = StateGuard(self.problem)
         self.recorder = recorder_for(self.problem)
         if restart is not None:
-            self.recorder.set_state(restart.state["recorder"])
-        self.outputs = _Outputs(self.problem, self.recorder, out,
-                                scene["outputs"]["every"] if scene["outputs"]["fields"] else 0,
-                                restart.state["outputs"] if restart else None)
+            self.recorder.set_state(restart.recorder)
+        every = scene["outputs"]["every"] if scene["outputs"]["fields"] else 0
+        saved = restart.outputs if restart else None
+        self.outputs = output.RunOutputs(self.recorder, out, every,
+                                         FieldSeries(self.problem, out, saved) if every else None,
+                                         saved)
         self.follower = InterfaceFollower(self.problem) \
             if scene["numerics"]["follow_interface"] else None
-        if restart is not None and self.follower is not None:
-            self.follower.events = restart.state["remeshes"]
         steady = self.problem.steady
         self.policy = None if steady else P.time_policy(self.problem)
         self.dt_next, self.checkpointed = None, None
         #: the guard's measures, their extremes over the accepted states (summary.json)
         self.extremes = {}
         if restart is not None:
-            vars(self.policy).update(restart.state["policy"])
-            self.dt_next = restart.state["dt_next"]
-            self.extremes = restart.state.get("extremes", {})
+            self._resume_parts(restart)
         self.schedule = None if steady else checkpoint.Schedule(
             scene["outputs"]["checkpoint_every"], scene["outputs"]["checkpoint_wall_s"], comm)
         mesh = self.problem.mesh
         output.say(f"mesh: {mesh.topology.index_map(mesh.topology.dim).size_global} cells, "
                    f"{self.problem.dofs} dofs"
                    + ("; the fine band follows the interface" if self.follower else ""), comm=comm)
+
+    def _resume_parts(self, restart: RunState) -> None:
+        """The controller's, the follower's and the run's own state from the checkpoint."""
+        if self.follower is not None:
+            self.follower.events = restart.remeshes
+        vars(self.policy).update(restart.policy)
+        self.dt_next, self.extremes = restart.dt_next, restart.extremes
+
+    def state(self) -> RunState:
+        """The run as it stands after its last accepted step (copies), for a checkpoint."""
+        problem = self.problem
+        return RunState(
+            integrator=problem.ga.state(), partition=problem.meshdata.partition,
+            spec=problem.meshdata.spec,
+            fingerprints=problem.mesh.comm.allgather(checkpoint.fingerprint(problem.mesh)),
+            policy=dict(vars(self.policy)), dt_next=self.dt_next, t_end=self.t_end,
+            extremes=dict(self.extremes), recorder=self.recorder.state(),
+            outputs=self.outputs.state(),
+            remeshes=list(self.follower.events) if self.follower else [])
 
     def on_step(self, result, step):
         """Record and write the accepted step; remesh when the interface has left its band;
@@ -210,20 +169,11 @@ class _Run:
         return self.problem.ga, self.solver
 
     def write_checkpoint(self, unless_written: bool = False) -> None:
-        """The run as it stands after its last accepted step (checkpoint's module doc); with
+        """The run's `state()` as its checkpoint (checkpoint's module doc); with
         `unless_written`, not if that step's is the last written."""
         if unless_written and self.checkpointed == self.recorder.steps:
             return
-        integrator, arrays = checkpoint.split(self.problem.ga.state())
-        arrays["partition_offsets"], arrays["partition_cells"] = self.problem.meshdata.partition
-        state = {"integrator": integrator, "policy": dict(vars(self.policy)),
-                 "dt_next": self.dt_next, "t_end": self.t_end, "extremes": dict(self.extremes),
-                 "recorder": self.recorder.state(), "outputs": self.outputs.state(),
-                 "remeshes": list(self.follower.events) if self.follower else [],
-                 "spec": self.problem.meshdata.spec,
-                 "fingerprints": self.problem.mesh.comm.gather(
-                     checkpoint.fingerprint(self.problem.mesh), root=0)}
-        checkpoint.write(self.out, self.recorder.steps, state, arrays, self.problem.mesh.comm)
+        self.state().write(self.out, self.problem.mesh.comm)
         self.schedule.written()
         self.checkpointed = self.recorder.steps
 
@@ -256,17 +206,15 @@ class _Run:
                 bar.close()
 
 
-def _restored_problem(scene, comm, dimless, restart):
+def _restored_problem(scene, comm, dimless, restart: RunState):
     """The problem on its checkpoint's mesh (rebuilt from the spec, checked against the
     fingerprints), in its checkpoint's state."""
-    state, arrays = restart.state, restart.arrays
-    partition = (arrays["partition_offsets"], arrays["partition_cells"])
-    problem = P.Problem(scene, build_mesh(state["spec"], comm, partition), dimless)
-    if comm.allgather(checkpoint.fingerprint(problem.mesh)) != state["fingerprints"]:
+    problem = P.Problem(scene, build_mesh(restart.spec, comm, restart.partition), dimless)
+    if comm.allgather(checkpoint.fingerprint(problem.mesh)) != restart.fingerprints:
         raise checkpoint.CheckpointError(
             "the mesh rebuilt from the checkpoint's spec and partition differs from the one it "
             "was written on (another gmsh or dolfinx version?): it cannot be continued here")
-    problem.ga.set_state(checkpoint.join(state["integrator"], arrays))
+    problem.ga.set_state(restart.integrator)
     return problem
 
 
@@ -289,14 +237,15 @@ def resume(out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True, max_wall_s=Non
     `run_scene`); returns the summary. The result is the uninterrupted run's (docs/outputs.md,
     "Checkpoints and restart")."""
     out = Path(out)
-    restart = checkpoint.read(out, comm)
+    restart = RunState.read(out, comm)
     scene = load_scene(out / "scene.toml")
     dimless = dimensionless(scene)
-    t_end = restart.state["t_end"] if t_end_s is None else t_end_s / dimless.time
+    t_end = restart.t_end if t_end_s is None else t_end_s / dimless.time
     run = _Run(scene, comm, dimless, out, t_end, restart, max_wall_s)
-    output.record_restart(out, run.recorder.steps, run.problem.ga.t * dimless.time, comm)
-    output.say(f"restarted from step {run.recorder.steps} at t = "
-               f"{run.problem.ga.t * dimless.time:.6g} s, to {t_end * dimless.time:.6g} s", comm=comm)
+    t_s = restart.t * dimless.time
+    output.record_restart(out, restart.step, t_s, comm)
+    output.say(f"restarted from step {restart.step} at t = {t_s:.6g} s, to "
+               f"{t_end * dimless.time:.6g} s", comm=comm)
     return _execute(run, out, progress and comm.rank == 0)
 
 
@@ -348,7 +297,7 @@ def _execute(run, out: Path, progress: bool) -> dict:
     comm = problem.mesh.comm
     output.write_summary(out, summary, comm)
     if problem.scene["outputs"]["pictures"] and recorder.rows:
-        from fibrotaxis.analysis.plotting import run_pictures
+        from fibrotaxis.analysis.pictures import run_pictures
         run_pictures(problem, out)
     return summary
 

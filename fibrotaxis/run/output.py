@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 import tomli_w
-from dolfinx import fem
 from dolfinx.io import XDMFFile
 from mpi4py import MPI
 
@@ -26,8 +25,8 @@ from fibrotaxis import compat
 from fibrotaxis.scene import SceneError
 
 __all__ = ["OutputError", "say", "versions", "git_revision", "prepare", "write_summary",
-           "record_restart", "replace_file", "write_mesh", "TimeSeriesWriter", "FieldWriter",
-           "ProfileWriter"]
+           "record_restart", "replace_file", "write_mesh", "TimeSeriesWriter", "ProfileWriter",
+           "RunOutputs"]
 
 
 class OutputError(SceneError):
@@ -185,32 +184,6 @@ class TimeSeriesWriter:
             self.file.close()
 
 
-class FieldWriter:
-    """fields.xdmf: P1 interpolants of every field of the accepted state on the reference mesh
-    (collective). The file is opened for each output time and closed after it: HDF5 writes its
-    index only on closing, so a file held open is unreadable after a kill; this way a kill
-    between output times leaves every time written readable."""
-
-    def __init__(self, problem, path: Path):
-        self.problem, self.path = problem, path
-        mesh = problem.mesh
-        self.P1v = compat.function_space(mesh, "Lagrange", 1, (mesh.geometry.dim,))
-        with XDMFFile(mesh.comm, str(path), "w") as xdmf:
-            xdmf.write_mesh(mesh)
-        self.written_at = None
-
-    def write(self, t: float) -> None:
-        with XDMFFile(self.problem.mesh.comm, str(self.path), "a") as xdmf:
-            for name in self.problem.fields.names:
-                f = self.problem.field(name)
-                if compat.element_degree(f.function_space) > 1:
-                    g = fem.Function(self.P1v, name=name)
-                    g.interpolate(f)
-                    f = g
-                xdmf.write_function(f, t)
-        self.written_at = t
-
-
 class ProfileWriter:
     """A CSV of point sets at the field-output times, lengths in µm (rank 0 writes at the end):
     interface.csv, the solid surface (reference x, deformed x, y, u_y); droplet.csv, the
@@ -233,3 +206,57 @@ class ProfileWriter:
             for t, points in self.profiles:
                 for row in points:
                     w.writerow([f"{t:.8g}"] + [f"{v * self.L_um:.8g}" for v in row])
+
+
+class RunOutputs:
+    """The writers of one run, fed after every accepted step: the time series, a droplet run's
+    point sets and `fields` (a `fibrotaxis.run.fields.FieldSeries`, None without field output),
+    every `every` steps and at the end. `state`: a restart's (`state()` of the run it
+    continues): the time series is rewritten up to the checkpoint."""
+
+    def __init__(self, recorder, out: Path, every: int, fields=None, state: dict | None = None):
+        comm = recorder.problem.mesh.comm
+        self.recorder, self.every, self.fields, self.steps = recorder, every, fields, 0
+        self.series = TimeSeriesWriter(out / "timeseries.csv", recorder.columns, comm,
+                                       recorder.rows)
+        L_um = recorder.d.length * 1e6
+        #: a droplet run's point sets at the field times: the solid surface and the c = 1/2 line
+        self.profiles = {} if not hasattr(recorder, "surface") else {
+            "profiles": (recorder.surface, ProfileWriter(
+                out / "interface.csv", ["X", "x", "y", "uy"], L_um, comm)),
+            "outlines": (recorder.outline, ProfileWriter(
+                out / "droplet.csv", ["x", "y"], L_um, comm))}
+        if state is not None:
+            self.steps = state["steps"]
+            for key, (_, writer) in self.profiles.items():
+                writer.profiles = state.get(key, [])
+
+    def state(self) -> dict:
+        return dict({"steps": self.steps}, **(self.fields.state() if self.fields else {}),
+                    **{key: list(writer.profiles) for key, (_, writer) in self.profiles.items()})
+
+    def rebind(self, problem) -> None:
+        """Go on with a rebuilt problem (the recorder already measures it): its fields go to a
+        new part."""
+        if self.fields is not None:
+            self.fields.rebind(problem)
+
+    def __call__(self, row: dict) -> None:
+        self.series.write(row)
+        self.steps += 1
+        if self.every and self.steps % self.every == 0:
+            self._write_fields()
+
+    def _write_fields(self) -> None:
+        t = self.recorder.problem.ga.t
+        self.fields.write(t)
+        for measure, writer in self.profiles.values():
+            writer.add(t * self.recorder.d.time, measure())
+
+    def close(self) -> None:
+        """The final state's fields (always), then close the files."""
+        if self.every and self.steps and self.fields.written_at != self.recorder.problem.ga.t:
+            self._write_fields()
+        self.series.close()
+        for _, writer in self.profiles.values():
+            writer.close()
