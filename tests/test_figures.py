@@ -151,7 +151,8 @@ def _stopped_copy(folder, out, rows: int, profiles: int, droplet: str, status: s
 @pytest.mark.filterwarnings("error")
 @pytest.mark.parametrize("rows, profiles, droplet, status, drawn, notes", [
     (0, 0, "whole", "stopped: Newton failed at the first step", [], []),
-    (1, 1, "whole", "stopped: Newton failed", ["history.png", "droplet.png"], ["$v_d$"]),
+    (1, 1, "whole", "stopped: Newton failed", ["history.png", "droplet.png"],
+     ["the velocity", "$v_d$"]),
     (40, 2, "whole", "stopped: the solid collapsed", ["history.png", "droplet.png"], []),
     (40, 2, "gone", "completed", ["history.png", "droplet.png"],
      ["the droplet", "(A) left ridge, u ×10", "(A) right ridge, u ×10",
@@ -161,7 +162,7 @@ def _stopped_copy(folder, out, rows: int, profiles: int, droplet: str, status: s
 def test_a_stopped_run_draws_what_it_holds(folder, tmp_path, monkeypatch, rows, profiles,
                                            droplet, status, drawn, notes):
     said = []
-    monkeypatch.setattr(F, "not_drawn", lambda ax, what, reason: said.append((what, reason)))
+    monkeypatch.setattr(F, "not_drawn", lambda ax, what, reason, **_: said.append((what, reason)))
     out = _stopped_copy(folder, tmp_path / "run", rows, profiles, droplet, status)
     assert [p.name for p in plot_run(out)] == drawn
     assert [what for what, _ in said] == notes and all(reason for _, reason in said)
@@ -171,7 +172,7 @@ def test_a_stopped_run_draws_what_it_holds(folder, tmp_path, monkeypatch, rows, 
 @pytest.mark.filterwarnings("error")
 def test_the_figures_of_a_run_without_profiles_say_so(folder, tmp_path, monkeypatch):
     said = []
-    monkeypatch.setattr(F, "not_drawn", lambda ax, what, reason: said.append(what))
+    monkeypatch.setattr(F, "not_drawn", lambda ax, what, reason, **_: said.append(what))
     run = RunData(_stopped_copy(folder, tmp_path / "run", 10, 0, "whole", "stopped: wall limit"))
     F.mechanism_figure(run, tmp_path / "m.png")
     F.durotaxis_figure(run, tmp_path / "d.png")

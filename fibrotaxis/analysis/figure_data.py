@@ -32,7 +32,7 @@ def _above(outline: np.ndarray, surface: np.ndarray) -> tuple[np.ndarray, np.nda
     height = outline[:, 1] - np.interp(outline[:, 0], surface[:, 1], surface[:, 2])
     keep = height > -1e-3
     if np.count_nonzero(keep) < 3:
-        raise ValueError("no droplet: fewer than 3 points of the c = 1/2 line above the solid")
+        raise ValueError("fewer than 3 points of the c = 1/2 line above the solid")
     return outline[keep], height[keep]
 
 

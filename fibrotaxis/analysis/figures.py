@@ -24,7 +24,7 @@ from fibrotaxis.analysis.rundata import RunData
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 __all__ = ["mechanism_figure", "durotaxis_figure", "velocity_diagram", "sweep_curve",
-           "ridges_figure", "draw_state", "draw_ridge", "not_drawn", "status_title", "time_axis",
+           "ridges_figure", "draw_state", "draw_ridge", "not_drawn", "status_title", "time_axis", "sparse",
            "values_axis", "save", "pyplot"]
 
 LIQUID, SOLID = "#6baed6", "#fdd0a2"
@@ -44,10 +44,17 @@ def save(fig, path) -> Path:
     return Path(path)
 
 
-def not_drawn(ax, what: str, reason: str) -> None:
-    """Say in the panel `ax` what it could not draw, and why."""
-    ax.text(0.5, 0.5, "\n".join(textwrap.wrap(f"{what} not drawn: {reason}", 48)),
+def not_drawn(ax, what: str, reason: str, y: float = 0.5) -> None:
+    """Say in the panel `ax`, at the height y of its box, what it could not draw and why,
+    wrapped to the panel's width."""
+    width_pt = ax.get_position().width * ax.figure.get_figwidth() * 72
+    ax.text(0.5, y, "\n".join(textwrap.wrap(f"{what} not drawn: {reason}", int(width_pt / 5))),
             transform=ax.transAxes, ha="center", va="center", fontsize=8, color="#b2182b")
+
+
+def sparse(t: np.ndarray) -> dict:
+    """A line's style for a series of few samples: dots, which a single sample needs to show."""
+    return {"marker": "."} if len(t) < 20 else {}
 
 
 def status_title(fig, run: RunData, text: str) -> None:
@@ -94,7 +101,8 @@ def draw_state(ax, run: RunData, t: float, fibers: bool = True, title: str = "")
         poly = outline_polygon(at_time(outlines, t)[1], surface)
         ax.fill(poly[:, 0], poly[:, 1], color=LIQUID, ec="#08519c", lw=1.0)
     except ValueError as err:
-        not_drawn(ax, "the droplet", str(err))
+        ax.set_ylim(0, 4 * max(H, 0.05 * L))      # room above the layer to say so
+        not_drawn(ax, "the droplet", str(err), y=0.7)
     if fibers:
         _fiber_arrows(ax, run.fibers(), H, np.linspace(0.06, 0.94, 9) * L)
     ax.set_aspect("equal")
@@ -156,7 +164,8 @@ def _profiles_panel(ax, run: RunData, count: int = 5) -> None:
 
 
 def _velocity_panel(ax, hist, angles: bool = True) -> None:
-    ax.plot(hist["t_s"], hist["v_d_um_per_s"], color="black", label="$v_d$")
+    t = hist["t_s"]
+    lines = ax.plot(t, hist["v_d_um_per_s"], color="black", label="$v_d$", **sparse(t))
     time_axis(ax)
     values_axis(ax, hist["v_d_um_per_s"])
     ax.set_ylabel("$v_d$ [µm/s]")
@@ -164,10 +173,13 @@ def _velocity_panel(ax, hist, angles: bool = True) -> None:
         not_drawn(ax, "$v_d$", "fewer than 3 steps in every fitting window")
     if angles:
         ax2 = ax.twinx()
-        ax2.plot(hist["t_s"], hist["alpha_L_avg_deg"], color="#d6604d", label=r"$\alpha_L$")
-        ax2.plot(hist["t_s"], hist["alpha_R_avg_deg"], color="#4393c3", label=r"$\alpha_R$")
-        ax2.set_ylabel("apparent angle [deg] (moving average)")
-        ax2.legend(fontsize=7, loc="best")
+        for side, colour in (("L", "#d6604d"), ("R", "#4393c3")):
+            lines += ax2.plot(t, hist[f"alpha_{side}_avg_deg"], color=colour,
+                              label=rf"$\alpha_{side}$ (moving average)", **sparse(t))
+        ax2.set_ylabel("apparent angle [deg]")
+        # under the panel: inside, a legend hides a curve of one of the two axes
+        ax2.legend(handles=lines, fontsize=7, ncol=3, loc="upper center",
+                   bbox_to_anchor=(0.5, -0.18))
 
 
 def _state_panel(fig, cell, run: RunData, t: float | None, label: str, title: str,
@@ -188,8 +200,8 @@ def mechanism_figure(run: RunData, path: str | Path, magnify: float = MAGNIFY) -
     apparent angles' moving averages."""
     H, _ = geometry_um(run)
     profiles = run.point_sets("interface")
-    fig = pyplot().figure(figsize=(11, 8.5))
-    grid = fig.add_gridspec(3, 4, height_ratios=[0.8, 0.8, 1.2])
+    fig = pyplot().figure(figsize=(11, 7.5))
+    grid = fig.add_gridspec(3, 4, height_ratios=[0.6, 0.6, 1.2])
     for row, (label, pick) in enumerate((("A", 0), ("B", -1))):
         t = _state_panel(fig, grid[row, :2], run, profiles[pick][0] if profiles else None,
                          f"({label})", "t = {t:.3g} s")

@@ -22,18 +22,21 @@ def history_plot(run: RunData, path: str | Path) -> Path:
     t = s["t_s"]
     fig, ax = figures.pyplot().subplots(3, 1, figsize=(6, 8), sharex=True)
     v = s["v_um_per_s"]
-    ax[0].plot(t[1:], v[1:])
+    ax[0].plot(t[1:], v[1:], **figures.sparse(t))   # the first row has no earlier position
     ax[0].set_ylabel("droplet velocity [µm/s]")
-    figures.values_axis(ax[0], v[1:])
     limits = settled_range(t, v)
     if limits:
         ax[0].set_ylim(*limits)
         if np.any((v[1:] < limits[0]) | (v[1:] > limits[1])):
-            ax[0].text(0.01, 0.97, "the start-up transient is off scale", fontsize=7,
-                       transform=ax[0].transAxes, va="top", color="#555555")
+            ax[0].set_title("the start-up transient is off scale", loc="right", fontsize=8,
+                            color="#555555")
+    figures.values_axis(ax[0], v[1:])
+    if t.size < 2:
+        figures.not_drawn(ax[0], "the velocity", "one step only (a velocity needs two)")
     for side in "LR":
-        ax[1].plot(t, s[f"alpha_{side}_deg"], label=rf"$\alpha_{side}$")
-        ax[2].plot(t, s[f"uy_{side}_um"], label=f"{'left' if side == 'L' else 'right'} triple point")
+        ax[1].plot(t, s[f"alpha_{side}_deg"], label=rf"$\alpha_{side}$", **figures.sparse(t))
+        ax[2].plot(t, s[f"uy_{side}_um"], label=f"{'left' if side == 'L' else 'right'} triple point",
+                   **figures.sparse(t))
     ax[1].set_ylabel("apparent angle [deg]")
     ax[2].set_ylabel("$u_y$ [µm]")
     figures.time_axis(ax[2])
@@ -55,7 +58,7 @@ def channel_plot(run: RunData, path: str | Path) -> Path:
                                         (["drag_N_per_m"], "drag [N/m]"),
                                         (["lift_N_per_m"], "lift [N/m]"))):
         for name in names:
-            ax[i].plot(x, s[name], marker="." if len(x) < 20 else None, label=name)
+            ax[i].plot(x, s[name], label=name, **figures.sparse(x))
         ax[i].set_ylabel(label)
     ax[0].legend(fontsize=8)
     if against == "t_s":

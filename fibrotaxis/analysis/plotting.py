@@ -4,6 +4,7 @@ the figures drawn from a run's files are `figures`'."""
 from __future__ import annotations
 
 import os
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -112,9 +113,11 @@ def _state_grid(problem):
     return grid
 
 
-#: a horizontal colour bar over the picture's top, its tick labels above it
-_BAR = dict(vertical=False, width=0.3, height=0.06, position_y=0.86, n_labels=5, fmt="%.3g",
-            label_font_size=18, color="black")
+#: a horizontal colour bar, its tick labels above it: in 2D over the gas at the picture's top,
+#: in 3D under the layer (seen from above, the droplet fills the top)
+_BAR = dict(vertical=False, width=0.3, height=0.06, n_labels=5, fmt="%.3g", label_font_size=18,
+            color="black")
+_BAR_Y = {2: 0.8, 3: 0.04}
 
 
 def _colour_bar(plotter, key: str, title: str) -> None:
@@ -150,23 +153,29 @@ def final_state_picture(problem, path, magnify: float = 1.0, fibers=(),
     tag = grid.cell_data["tag"]
     plotter = pyvista.Plotter(off_screen=True, window_size=(1800, 900))
     fluid = grid.extract_cells(np.flatnonzero(tag == T.FLUID))
+    bar = dict(_BAR, position_y=_BAR_Y[d])
     if d == 2:
         plotter.add_mesh(fluid, scalars="c", cmap="Blues", clim=[0, 1], lighting=False,
-                         scalar_bar_args=dict(_BAR, title="c", position_x=0.1))
+                         scalar_bar_args=dict(bar, title="c", position_x=0.1))
         _colour_bar(plotter, "c", "c")
     if problem.scene.uses("solid"):
         solid = grid.extract_cells(np.flatnonzero(tag == T.SOLID))
         top = float(np.abs(solid.point_data["u_y"]).max()) or 1.0   # white at u_y = 0
         plotter.add_mesh(solid, scalars="u_y", cmap="coolwarm", clim=[-top, top], lighting=False,
-                         scalar_bar_args=dict(_BAR, title="u_y", position_x=0.62))
+                         scalar_bar_args=dict(bar, title="u_y", position_x=0.62))
         _colour_bar(plotter, "u_y", "u_y [µm]" + (f" (drawn ×{magnify:g})" if magnify != 1 else ""))
+        if d == 3:      # unlit, the layer's faces meet without a shade: draw its edges
+            plotter.add_mesh(solid.extract_feature_edges(), color="#555555", line_width=1)
     # 3D: the droplet's c = 1/2 surface over the solid (a half domain shows its section)
     plotter.add_mesh(fluid.contour([0.5], scalars="c"), **(
         dict(color="black", line_width=3) if d == 2 else dict(color="#6baed6", opacity=0.85)))
     _fiber_arrows(plotter, problem.meshdata.spec, fibers, d)
     t_s = problem.ga.t * problem.dimless.time
-    plotter.add_text(f"{problem.scene.name}: t = {t_s:.4g} s" + (
-        "" if status == "completed" else f" (run {status})"), position=(12, 860), font_size=11)
+    title = f"{problem.scene.name}: t = {t_s:.4g} s" + (
+        "" if status == "completed" else f"; run {status}")
+    text = plotter.add_text("\n".join(textwrap.wrap(title, 110)), position=(0.006, 0.985),
+                            viewport=True, font_size=11, color="black")
+    text.GetTextProperty().SetVerticalJustificationToTop()
     _camera(plotter, problem.meshdata.spec, d)
     path = Path(path)
     plotter.screenshot(str(path))
@@ -175,15 +184,17 @@ def final_state_picture(problem, path, magnify: float = 1.0, fibers=(),
 
 
 def _fiber_arrows(plotter, spec, fibers, d: int) -> None:
-    """One arrow per fiber family, in the layer near its left end."""
+    """One arrow per fiber family, centred in the layer near its left end (3D: in the face
+    toward the camera, the mid-plane of a half domain)."""
     import pyvista
+    z = 0.0 if d == 2 else spec.box[2] * (0.5 if spec.half else 1.0)
+    centre = np.array([0.05 * spec.box[0], 0.5 * spec.solid_thickness, z])
     for direction in fibers:
-        start = np.array([0.05 * spec.box[0], 0.5 * spec.solid_thickness, 0.0])
         vec = np.zeros(3)
         vec[:d] = direction[:d]
-        plotter.add_mesh(pyvista.Arrow(start=start, direction=vec,
-                                       scale=0.6 * spec.solid_thickness / max(abs(vec[1]), 0.3)),
-                         color="black", lighting=False)
+        length = 0.6 * spec.solid_thickness / max(abs(vec[1]), 0.3)
+        plotter.add_mesh(pyvista.Arrow(start=centre - 0.5 * length * vec, direction=vec,
+                                       scale=length), color="black", lighting=False)
 
 
 def _camera(plotter, spec, d: int) -> None:
