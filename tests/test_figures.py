@@ -188,3 +188,17 @@ def test_a_refused_run_has_nothing_to_draw(folder, tmp_path, capsys):
     assert plot_run(out) == [] and RunData(out).series() == {}
     assert cli(["plot", str(out)]) == 0
     assert "nothing to draw" in capsys.readouterr().out
+
+
+@pytest.mark.filterwarnings("error")
+def test_a_channel_run_draws_its_history(tmp_path):
+    (tmp_path / "scene.toml").write_text(tomli_w.dumps(
+        {"scene": {"name": "fsi2", "physics": ["navier_stokes", "solid"]},
+         "geometry": {"kind": "turek_hron", "box": [2.5, 0.41]}, "numerics": {"steady": False}}))
+    header = "t_s,ux_A_m,uy_A_m,drag_N_per_m,lift_N_per_m\n"
+    (tmp_path / "timeseries.csv").write_text(header)
+    assert plot_run(tmp_path) == []                      # stopped before its first step
+    t = np.linspace(0, 1, 50)
+    D.write_csv(tmp_path / "timeseries.csv", {"t_s": t, "ux_A_m": 0 * t, "uy_A_m": np.sin(t),
+                                              "drag_N_per_m": 1 + t, "lift_N_per_m": t})
+    assert [p.name for p in plot_run(tmp_path)] == ["history.png"]

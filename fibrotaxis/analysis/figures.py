@@ -116,7 +116,8 @@ def draw_state(ax, run: RunData, t: float, fibers: bool = True, title: str = "")
 
 def draw_ridge(ax, surface: np.ndarray, x_contact: float, half_width: float, H: float,
                magnify: float = MAGNIFY, fibers=(), title: str = "") -> None:
-    """The solid around one contact line with its displacement magnified (fluid left out)."""
+    """The solid around one contact line with its displacement magnified (fluid left out),
+    and the ridge's true height."""
     x, y, x_contact = ridge_profile(surface, x_contact, half_width, H, magnify)
     ax.fill(np.r_[x, x[-1], x[0]], np.r_[y, 0, 0], color=SOLID, ec="#a6611a", lw=1.0)
     ax.axvline(x_contact, color="#08519c", lw=0.8, ls=":")
@@ -126,7 +127,7 @@ def draw_ridge(ax, surface: np.ndarray, x_contact: float, half_width: float, H: 
     ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])
-    ax.set_title(title, fontsize=8)
+    ax.set_title(f"{title}\npeak $u_y$ = {(y.max() - H) / magnify:.3g} µm", fontsize=8)
 
 
 def _ridge_pair(axes, run: RunData, t: float, title: str, magnify: float) -> None:
@@ -146,6 +147,9 @@ def _ridge_pair(axes, run: RunData, t: float, title: str, magnify: float) -> Non
         return
     for ax, xc, side in zip(axes, contacts, ("left", "right")):
         draw_ridge(ax, surface, xc, 2.5 * H, H, magnify, run.fibers(), title.format(side=side, t=t))
+    top = max(ax.get_ylim()[1] for ax in axes)       # one scale: the two ridges compare
+    for ax in axes:
+        ax.set_ylim(0, top)
 
 
 def _profiles_panel(ax, run: RunData, count: int = 5) -> None:
@@ -275,7 +279,7 @@ def velocity_diagram(theta: np.ndarray, beta: np.ndarray, v: np.ndarray, path: s
     ax.set_ylim(min(theta.min(initial=45), 45) - 5, max(theta.max(initial=135), 135) + 5)
     ax.set_xlabel(r"fiber angle $\beta$ [deg]")
     ax.set_ylabel(r"contact angle $\theta$ [deg]")
-    ax.legend(fontsize=7, loc="lower left")
+    ax.legend(fontsize=7, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.13))  # off the runs
     ax.set_title("droplet velocity over the θ-β plane" + (" (x: stopped)" if failed else ""),
                  fontsize=10)
     fig.tight_layout()
@@ -304,7 +308,7 @@ def ridges_figure(runs: list[tuple[str, RunData]], path: str | Path,
                   magnify: float = MAGNIFY) -> Path:
     """Fig. 6D: the left and right ridges (solid only, u ×`magnify`) at the end of each run,
     one row per (label, run)."""
-    fig, axes = pyplot().subplots(len(runs), 2, figsize=(8, 2.6 * len(runs)), squeeze=False)
+    fig, axes = pyplot().subplots(len(runs), 2, figsize=(8, 0.4 + 1.6 * len(runs)), squeeze=False)
     for row, (label, run) in zip(axes, runs):
         profiles = run.point_sets("interface")
         if profiles:

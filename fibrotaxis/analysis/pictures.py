@@ -54,13 +54,14 @@ def channel_plot(run: RunData, path: str | Path) -> Path:
     against = "load" if run.scene["numerics"]["steady"] else "t_s"
     x = s[against]
     fig, ax = figures.pyplot().subplots(3, 1, figsize=(6, 8), sharex=True)
-    for i, (names, label) in enumerate(((["ux_A_m", "uy_A_m"], "tip displacement [m]"),
-                                        (["drag_N_per_m"], "drag [N/m]"),
-                                        (["lift_N_per_m"], "lift [N/m]"))):
-        for name in names:
-            ax[i].plot(x, s[name], label=name, **figures.sparse(x))
-        ax[i].set_ylabel(label)
-    ax[0].legend(fontsize=8)
+    panels = (([("ux_A_m", "$u_x$ at A"), ("uy_A_m", "$u_y$ at A")], "tip displacement [m]"),
+              ([("drag_N_per_m", "drag")], "drag [N/m]"), ([("lift_N_per_m", "lift")], "lift [N/m]"))
+    for a, (lines, ylabel) in zip(ax, panels):
+        for name, label in lines:
+            a.plot(x, s[name], label=label, **figures.sparse(x))
+        a.set_ylabel(ylabel)
+    # above the panel: inside, the legend would hide an oscillation
+    ax[0].legend(fontsize=8, ncol=2, loc="lower right", bbox_to_anchor=(1.0, 1.0), frameon=False)
     if against == "t_s":
         figures.time_axis(ax[2])
     else:

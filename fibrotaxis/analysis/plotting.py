@@ -18,8 +18,9 @@ __all__ = ["mesh_picture", "final_state_picture"]
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 os.environ.setdefault("PYVISTA_OFF_SCREEN", "true")
 
+#: the facet tags' colours, each dark enough for its legend entry (VTK writes the text in it)
 _COLORS = ["#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3", "#937860", "#da8bc3",
-           "#8c8c8c", "#ccb974", "#64b5cd", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]
+           "#8c8c8c", "#a6761d", "#1b9e77", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]
 
 
 def _grid(mesh, dim=None, entities=None):
@@ -45,17 +46,18 @@ def mesh_picture(meshdata, path: str | Path, title: str = "") -> Path:
     plotter = pyvista.Plotter(off_screen=True, shape=(1, 2), col_weights=[4, 1], border=False,
                               window_size=(1800, int(1440 * aspect) + 100))
     legend = []
-    cell_colors = {T.FLUID: "#9ecae1", T.SOLID: "#fdae6b"}
+    cell_colors = {T.FLUID: "#6baed6", T.SOLID: "#fd8d3c"}
+    lit = tdim == 3         # 2D unlit: the fills are their legend's colours; 3D shaded surfaces
     for tag, name in T.CELL_NAMES.items():
         part = cells.extract_cells(np.flatnonzero(marker == tag))
         if part.n_cells:
             plotter.add_mesh(part, color=cell_colors[tag], show_edges=True, edge_color="#9a9a9a",
-                             line_width=0.3, opacity=1.0 if tdim == 2 else 0.25)
+                             line_width=0.3, opacity=1.0 if tdim == 2 else 0.25, lighting=lit)
             legend.append([f"{name} cells ({part.n_cells})", cell_colors[tag]])
     for i, tag in enumerate(np.unique(ft.values)):
         color = _COLORS[i % len(_COLORS)]
         plotter.add_mesh(_grid(mesh, tdim - 1, ft.indices[ft.values == tag]), color=color,
-                         line_width=4)
+                         line_width=4, lighting=lit)
         legend.append([f"{T.FACET_NAMES.get(int(tag), tag)} ({int(tag)})", color])
     if tdim == 2:
         plotter.view_xy()
@@ -138,8 +140,8 @@ def final_state_picture(problem, path, magnify: float = 1.0, fibers=(),
     scale; magnifying the whole picture would make the c = 1/2 line overhang a high ridge: the
     ridges are drawn magnified in droplet.png's insets, solid only), the fluid coloured by c (2D),
     the solid by u_y, the c = 1/2 iso-line (3D: iso-surface, seen obliquely), the fiber
-    directions as arrows, the run's `status` in the title unless "completed". Unlit, so that
-    each colour is its value's. Collective: every rank hands its cells to rank 0, which draws
+    directions as arrows, the run's `status` in the title unless "completed". The coloured
+    meshes are unlit, so that each colour is its value's. Collective: every rank hands its cells to rank 0, which draws
     (the path there, None elsewhere)."""
     import pyvista
 
@@ -187,6 +189,8 @@ def _fiber_arrows(plotter, spec, fibers, d: int) -> None:
     """One arrow per fiber family, centred in the layer near its left end (3D: in the face
     toward the camera, the mid-plane of a half domain)."""
     import pyvista
+    if not fibers:                     # a layer without fibers, or no layer at all
+        return
     z = 0.0 if d == 2 else spec.box[2] * (0.5 if spec.half else 1.0)
     centre = np.array([0.05 * spec.box[0], 0.5 * spec.solid_thickness, z])
     for direction in fibers:
