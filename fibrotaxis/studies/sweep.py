@@ -256,7 +256,7 @@ def gather(plan: Plan, path: Path | None = None) -> list[dict]:
 
 
 #: scripts/workflow/Snakefile of a checkout (the workflow is not installed with the package)
-SNAKEFILE = Path(__file__).resolve().parents[1] / "scripts" / "workflow" / "Snakefile"
+SNAKEFILE = Path(__file__).resolve().parents[2] / "scripts" / "workflow" / "Snakefile"
 
 
 class SweepBusy(RuntimeError):
