@@ -2,7 +2,7 @@
 Fig. 2 in 3D.
 
     .venv/bin/python scripts/benchmark.py [--scene rigid_droplet|fig3|fig2_3d] [--time 10]
-        [--resolutions coarse medium] [--ordering N] [--set key=value ...]
+        [--resolutions coarse medium] [--ordering N] [--set key=value ...] [--out DIR]
 
 Prints the BLAS the process loaded, the MUMPS ordering asked for (ICNTL(7)) and the MPI ranks,
 then per resolution: dofs, steps, Newton iterations and LU factorisations per step, the
@@ -10,7 +10,8 @@ ordering MUMPS used (INFOG(7): it falls back when a library is missing; "-" for 
 solver without one), Krylov iterations per Newton iteration (1 with LU), seconds per step
 split into residual + Jacobian assembly, the linear solves (of which LU factorisation, MUMPS
 numeric + symbolic) and the rest (line search, diagnostics, Python), the peak resident memory
-of the process and the droplet velocity over the last half of the run. With
+of the process and the droplet velocity over the last half of the run (with --out, also
+as DIR/benchmark.csv). With
 `--set numerics.linear_solver=fieldsplit` the blocks' approximations of their Schur
 complements are used as in a run. Another BLAS for one run:
 LD_PRELOAD=/usr/lib/x86_64-linux-gnu/blas/libblas.so.3 (Debian's reference BLAS) or
@@ -23,6 +24,7 @@ solver (no LU; `--time 0.061`: the three start-up steps to 0.3 ms).
 import argparse
 import resource
 import time
+from pathlib import Path
 
 import numpy as np
 from mpi4py import MPI
@@ -33,6 +35,8 @@ from fibrotaxis import problem as P, scene as sc
 from fibrotaxis.analysis import observables as O
 from fibrotaxis.run.output import blas_library, say
 from fibrotaxis.time.stepping import march
+
+from convergence import write_csv
 
 EVENTS = {"assembly": ("SNESFunctionEval", "SNESJacobianEval"), "linear": ("KSPSolve",),
           "factorisation": ("MatLUFactorNum", "MatLUFactorSym")}
@@ -65,6 +69,49 @@ def used_ordering(solver) -> int | None:
     return pc.getFactorMatrix().getMumpsInfog(7) if pc.getType() == "lu" else None
 
 
+def measure(args, res: str) -> dict:
+    """One resolution's run for --time: its row of the table (costs per step)."""
+    s = sc.load(args.scene, DEFAULTS[args.scene] + args.overrides + [f"numerics.resolution={res}"])
+    problem = P.build(s)
+    d = problem.dimless
+    P.set_initial_state(problem)
+    options = P.newton_options(s, problem.schur_approximations())
+    options.petsc["mat_mumps_icntl_7"] = args.ordering
+    solver = P.newton_solver(problem, options)
+    track = []
+    before = {k: seconds(v) for k, v in EVENTS.items()}
+    lu_before = factorisations()
+    t0 = time.perf_counter()
+
+    def progress(result, step):
+        track.append((problem.ga.t, O.centroid(problem)[0]))
+        say(f"  step {len(track)}: t = {problem.ga.t * d.time:.4g} s, dt = "
+            f"{step.dt * d.time:.3g} s, {result.iterations} Newton iterations, "
+            f"{solver.linear_iterations} Krylov iterations so far, "
+            f"{time.perf_counter() - t0:.0f} s")
+
+    report = march(problem.ga, solver, args.time, P.time_policy(problem), on_step=progress)
+    n = report.steps
+    wall = (time.perf_counter() - t0) / n
+    parts = {k: (seconds(v) - before[k]) / n for k, v in EVENTS.items()}
+    t, x = np.array(track).T
+    late = t >= t[-1] / 2
+    # a velocity needs two steps in the last half of the run
+    velocity = (np.polyfit(t[late], x[late], 1)[0] * d.velocity * 1e6 if late.sum() > 1
+                else float("nan"))
+    return {"resolution": res, "dofs": problem.dofs, "steps": n,
+            "newton_per_step": report.newton_iterations / n,
+            "lu_per_step": (factorisations() - lu_before) / n,
+            "ordering": ORDERINGS.get(used_ordering(solver), "-"),
+            "krylov_per_newton": solver.linear_iterations / report.newton_iterations,
+            "s_per_step": wall, "assembly_s": parts["assembly"], "linear_s": parts["linear"],
+            "factorisation_s": parts["factorisation"],
+            "other_s": wall - parts["assembly"] - parts["linear"],
+            "peak_rss_gib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20,
+            "velocity_um_per_s": velocity, "rejected": report.rejected,
+            "halvings": solver.halvings}
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--scene", default="fig3", choices=sorted(DEFAULTS))
@@ -74,6 +121,7 @@ def main():
                         help="MUMPS ICNTL(7): " + ", ".join(f"{k} {v}" for k, v in ORDERINGS.items())
                         + " (default 7: MUMPS chooses)")
     parser.add_argument("--set", dest="overrides", action="append", default=[])
+    parser.add_argument("--out", type=Path, help="also write the table to OUT/benchmark.csv")
     args = parser.parse_args()
     PETSc.Log.begin()
     say(f"{args.scene}: {' '.join(DEFAULTS[args.scene] + args.overrides)}, {args.time:g} time units")
@@ -83,45 +131,19 @@ def main():
         f"{'ordering':>8} {'KSP/Newton':>10} "
         f"{'s/step':>7} {'assembly':>9} {'linear':>7} {'of it LU':>8} {'other':>7} "
         f"{'peak RSS/GiB':>12} {'v/(um/s)':>9}")
+    rows = []
     for res in args.resolutions:
-        s = sc.load(args.scene, DEFAULTS[args.scene] + args.overrides + [f"numerics.resolution={res}"])
-        problem = P.build(s)
-        d = problem.dimless
-        P.set_initial_state(problem)
-        options = P.newton_options(s, problem.schur_approximations())
-        options.petsc["mat_mumps_icntl_7"] = args.ordering
-        solver = P.newton_solver(problem, options)
-        track = []
-        before = {k: seconds(v) for k, v in EVENTS.items()}
-        lu_before = factorisations()
-        t0 = time.perf_counter()
-
-        def progress(result, step):
-            track.append((problem.ga.t, O.centroid(problem)[0]))
-            say(f"  step {len(track)}: t = {problem.ga.t * d.time:.4g} s, dt = "
-                f"{step.dt * d.time:.3g} s, {result.iterations} Newton iterations, "
-                f"{solver.linear_iterations} Krylov iterations so far, "
-                f"{time.perf_counter() - t0:.0f} s")
-
-        report = march(problem.ga, solver, args.time, P.time_policy(problem), on_step=progress)
-        n = report.steps
-        wall = (time.perf_counter() - t0) / n
-        parts = {k: (seconds(v) - before[k]) / n for k, v in EVENTS.items()}
-        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
-        t, x = np.array(track).T
-        late = t >= t[-1] / 2
-        # a velocity needs two steps in the last half of the run
-        velocity = (np.polyfit(t[late], x[late], 1)[0] * d.velocity * 1e6 if late.sum() > 1
-                    else float("nan"))
-        say(f"{res:<10} {problem.dofs:8d} {n:5d} "
-            f"{report.newton_iterations / n:11.2f} {(factorisations() - lu_before) / n:7.2f} "
-            f"{ORDERINGS.get(used_ordering(solver), '-'):>8} "
-            f"{solver.linear_iterations / report.newton_iterations:10.1f} "
-            f"{wall:7.3f} {parts['assembly']:9.3f} {parts['linear']:7.3f} "
-            f"{parts['factorisation']:8.3f} {wall - parts['assembly'] - parts['linear']:7.3f} "
-            f"{rss:12.2f} "
-            f"{velocity:9.3g}   (rejected {report.rejected}; Newton steps halved by the step "
-            f"limit {solver.halvings}; the first step includes the JIT)")
+        r = measure(args, res)
+        rows.append(r)
+        say(f"{res:<10} {r['dofs']:8d} {r['steps']:5d} {r['newton_per_step']:11.2f} "
+            f"{r['lu_per_step']:7.2f} {r['ordering']:>8} {r['krylov_per_newton']:10.1f} "
+            f"{r['s_per_step']:7.3f} {r['assembly_s']:9.3f} {r['linear_s']:7.3f} "
+            f"{r['factorisation_s']:8.3f} {r['other_s']:7.3f} {r['peak_rss_gib']:12.2f} "
+            f"{r['velocity_um_per_s']:9.3g}   (rejected {r['rejected']}; Newton steps halved by "
+            f"the step limit {r['halvings']}; the first step includes the JIT)")
+    if args.out is not None and MPI.COMM_WORLD.rank == 0:
+        args.out.mkdir(parents=True, exist_ok=True)
+        write_csv(args.out / "benchmark.csv", rows)
 
 
 if __name__ == "__main__":

@@ -1,13 +1,14 @@
 """Compare run folders number by number: is a change "behaviour unchanged"?
 
-    .venv/bin/python scripts/compare_runs.py BEFORE AFTER [--rel 1e-10]
+    .venv/bin/python scripts/compare_runs.py BEFORE AFTER [--rel 1e-10] [--out DIR]
 
 BEFORE and AFTER are folders holding run folders at any depth (e.g. two pytest --basetemp
 trees of the CI suite, or two results/ folders). Every summary.json and timeseries.csv found
 is paired with its counterpart by the run folder's name and its scene (scene.toml, compared as
 data; a run whose scene gained a key since is paired by its name alone, and the key is
 reported), and every value is compared; wall-clock times and versions are left out. Prints the
-largest relative difference and each value above --rel or different; exit status 1 if any.
+largest relative difference and each value above --rel or different (with --out, also as
+DIR/differences.json); exit status 1 if any.
 """
 
 import argparse
@@ -98,6 +99,7 @@ def main(argv=None) -> int:
     parser.add_argument("before", type=Path)
     parser.add_argument("after", type=Path)
     parser.add_argument("--rel", type=float, default=1e-10, help="relative tolerance")
+    parser.add_argument("--out", type=Path)
     args = parser.parse_args(argv)
     paired, unpaired = pairs(runs(args.before), runs(args.after))
     print(f"{len(paired)} pairs of files")
@@ -114,6 +116,11 @@ def main(argv=None) -> int:
           f"{len(failures)} above {args.rel:g}")
     for item in failures[:40]:
         print("  ", *item)
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "differences.json").write_text(json.dumps(
+            {"pairs": len(paired), "unpaired": unpaired, "values": count, "largest": worst,
+             "rel": args.rel, "above": [list(item) for item in failures]}, indent=2) + "\n")
     return 1 if failures else 0
 
 

@@ -3,6 +3,7 @@
 
     .venv/bin/python scripts/scene_docs.py            # (re)write docs/scenes.md
     .venv/bin/python scripts/scene_docs.py --check    # exit 1 if docs/scenes.md is not current
+    .venv/bin/python scripts/scene_docs.py --out DIR  # write DIR/scenes.md instead
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from pathlib import Path
 from fibrotaxis.blocks import BLOCKS
 from fibrotaxis.scene import GEOMETRY_KINDS, schema
 from fibrotaxis.blocks.keys import FLOAT, REQUIRED
-from fibrotaxis.scene.rules import RULES
+from fibrotaxis.scene.rules import checked_rules
 from fibrotaxis.scene.schema import section_use
 
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "scenes.md"
@@ -77,7 +78,7 @@ def _kinds() -> list[str]:
 def _rules() -> list[str]:
     return ["## Cross-key rules", "", "Checked in this order after every table is complete "
             "(fibrotaxis/scene/rules.py); the first one broken is reported.", "",
-            *("- " + " ".join(rule.__doc__.split("\n\n")[0].split()) for rule in RULES), ""]
+            *("- " + " ".join(rule.__doc__.split("\n\n")[0].split()) for rule in checked_rules()), ""]
 
 
 def render() -> str:
@@ -96,6 +97,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--check", action="store_true",
                         help="only check that docs/scenes.md is current (exit 1 if not)")
+    parser.add_argument("--out", type=Path, help="write OUT/scenes.md, not docs/scenes.md")
     args = parser.parse_args(argv)
     text = render()
     if args.check:
@@ -104,9 +106,10 @@ def main(argv=None) -> int:
                   "python scripts/scene_docs.py", file=sys.stderr)
             return 1
         return 0
-    PAGE.parent.mkdir(exist_ok=True)
-    PAGE.write_text(text)
-    print(f"wrote {PAGE}")
+    page = PAGE if args.out is None else args.out / PAGE.name
+    page.parent.mkdir(parents=True, exist_ok=True)
+    page.write_text(text)
+    print(f"wrote {page}")
     return 0
 
 

@@ -18,7 +18,6 @@ of them refused by a scene rule).
 """
 
 import argparse
-import csv
 import math
 import sys
 from pathlib import Path
@@ -27,6 +26,8 @@ from fibrotaxis.run.output import say
 from fibrotaxis.studies.reproduce import execute
 from fibrotaxis.scene import SceneError, load
 from fibrotaxis.studies.sweep import Plan
+
+from convergence import write_csv
 
 ETA1 = 1.412
 SURFACE_STRESS = ["navier_stokes", "cahn_hilliard", "wetting", "solid", "fibers", "mesh_motion",
@@ -81,6 +82,26 @@ def markdown(table) -> str:
     return "\n".join(lines) + "\n"
 
 
+def catalogue(refused, rows, labels) -> list[dict]:
+    """One row per case: the refused ones (a scene rule's message, no numbers), then the runs'
+    rows (`labels`: point name → case label)."""
+    nan = math.nan
+    table = [{"case": label, "status": f"refused: {why}", "steps": nan, "rejected": nan,
+              "newton_per_step": nan, "min_det_F": nan, "c_min": nan, "c_max": nan,
+              "energy_rise": nan, "mass_drift": nan, "velocity_um_per_s": nan, "wall_s": nan,
+              "completed": False} for label, why in refused]
+    for r in rows:
+        ok = r["status"] == "completed"
+        per_step = r["newton_iterations"] / r["steps"] if r["steps"] else math.nan
+        table.append({"case": labels[r["point"]], "status": r["status"], "steps": r["steps"],
+                      "rejected": r["rejected_steps"], "newton_per_step": per_step,
+                      "min_det_F": r["min_det_F"], "c_min": r["c_min"], "c_max": r["c_max"],
+                      "energy_rise": r["energy_increase_max"], "mass_drift": r["mass_drift_rel"],
+                      "velocity_um_per_s": r["velocity_um_per_s"], "wall_s": r["wall_s"],
+                      "completed": ok})
+    return table
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--t-end", type=float, default=0.05, help="simulated time per case [s]")
@@ -113,24 +134,8 @@ def main(argv=None) -> int:
                 max_wall_s=args.max_wall)
     rows = execute(plan, args.jobs) if runnable else []
     labels = dict(zip(plan.points, (label for label, _ in runnable)))
-    nan = math.nan
-    table = [{"case": label, "status": f"refused: {why}", "steps": nan, "rejected": nan,
-              "newton_per_step": nan, "min_det_F": nan, "c_min": nan, "c_max": nan,
-              "energy_rise": nan, "mass_drift": nan, "velocity_um_per_s": nan, "wall_s": nan,
-              "completed": False} for label, why in refused]
-    for r in rows:
-        ok = r["status"] == "completed"
-        per_step = r["newton_iterations"] / r["steps"] if r["steps"] else math.nan
-        table.append({"case": labels[r["point"]], "status": r["status"], "steps": r["steps"],
-                      "rejected": r["rejected_steps"], "newton_per_step": per_step,
-                      "min_det_F": r["min_det_F"], "c_min": r["c_min"], "c_max": r["c_max"],
-                      "energy_rise": r["energy_increase_max"], "mass_drift": r["mass_drift_rel"],
-                      "velocity_um_per_s": r["velocity_um_per_s"], "wall_s": r["wall_s"],
-                      "completed": ok})
-    with open(args.out / "stability.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(table[0]))
-        w.writeheader()
-        w.writerows(table)
+    table = catalogue(refused, rows, labels)
+    write_csv(args.out / "stability.csv", table)
     say(f"\nstability catalogue: fig3 at eps = 40 um, {resolution}, {t_end:g} s per case "
         "(fixed steps: 20 steps)")
     say(f"{'case':<44} {'steps':>5} {'rej':>4} {'N/step':>6} {'min detF':>8} {'c range':>15} "

@@ -32,6 +32,8 @@ from fibrotaxis.verification import ridge
 from fibrotaxis.run.output import say
 from fibrotaxis.run.driver import run_scene
 
+from convergence import write_csv
+
 #: a ridge is judged against the small-strain reference where γ/E is at most this share of
 #: the layer's thickness, and agrees within this relative gap
 SMALL_STRAIN, WITHIN = 0.05, 0.05
@@ -45,6 +47,37 @@ def final_profile(out: Path) -> np.ndarray:
     last = rows[rows[:, 0] == rows[-1, 0]]
     order = np.argsort(last[:, 2])
     return last[order][:, [2, 4]] * 1e-6
+
+
+def measure(args, base, factor: float, eps: float) -> tuple[dict, tuple]:
+    """The scene at E × factor (of `base`, the scene as shipped) and width eps run to
+    --t-end (reused when its summary exists): its row of the table and its curve (label,
+    x − x_c, u_y, reference) of the plot."""
+    out = args.out / f"E{factor:g}-eps{eps * 1e6:g}um-{args.resolution}"
+    s = sc.load("static_wetting", args.overrides + [
+        f"numerics.eps={eps}", f"numerics.resolution={args.resolution}",
+        f"solid.E={base['solid']['E'] * factor}", "outputs.every=100000"])
+    if not (out / "summary.json").exists():
+        run_scene(s, out, args.t_end, progress=False)
+    summary = json.loads((out / "summary.json").read_text())
+    x, uy = final_profile(out).T
+    xc = s["droplet"]["x0"]
+    xr = x - xc
+    ref = ridge.scene_reference(s, xr)
+    fe_m = ridge.ridge_metrics(xr[xr > 0], uy[xr > 0])
+    ref_m = ridge.ridge_metrics(xr[xr > 0], ref[xr > 0])
+    bonded_m = ridge.ridge_metrics(xr[xr > 0], ridge.scene_reference(s, xr[xr > 0], "bonded"))
+    row = {"E_kPa": s["solid"]["E"] / 1e3, "eps_um": eps * 1e6,
+           "h_um": s.mesh_sizes()["h_interface"] * 1e6, "dofs": summary["dofs"],
+           "steps": summary["steps"], "wall_s": summary["wall_s"],
+           "height_um": fe_m["height"] * 1e6, "ref_height_um": ref_m["height"] * 1e6,
+           "bonded_height_um": bonded_m["height"] * 1e6, "base": ridge.scene_base(s),
+           "fwhm_um": fe_m["fwhm"] * 1e6, "ref_fwhm_um": ref_m["fwhm"] * 1e6,
+           "peak_um": fe_m["x_peak"] * 1e6, "ref_peak_um": ref_m["x_peak"] * 1e6,
+           "status": summary["status"],
+           "small_strain": s["fluid"]["gamma"] / s["solid"]["E"]
+           <= SMALL_STRAIN * s["geometry"]["solid_thickness"]}
+    return row, (f"E = {s['solid']['E'] / 1e3:g} kPa, eps = {eps * 1e6:g} um", xr, uy, ref)
 
 
 def main():
@@ -61,32 +94,9 @@ def main():
     rows, curves = [], []
     for factor in args.stiffer:
         for eps in args.eps:
-            out = args.out / f"E{factor:g}-eps{eps * 1e6:g}um-{args.resolution}"
-            s = sc.load("static_wetting", args.overrides + [
-                f"numerics.eps={eps}", f"numerics.resolution={args.resolution}",
-                f"solid.E={base['solid']['E'] * factor}", "outputs.every=100000"])
-            if not (out / "summary.json").exists():
-                run_scene(s, out, args.t_end, progress=False)
-            summary = json.loads((out / "summary.json").read_text())
-            x, uy = final_profile(out).T
-            xc = s["droplet"]["x0"]
-            xr = x - xc
-            ref = ridge.scene_reference(s, xr)
-            fe_m = ridge.ridge_metrics(xr[xr > 0], uy[xr > 0])
-            ref_m = ridge.ridge_metrics(xr[xr > 0], ref[xr > 0])
-            bonded_m = ridge.ridge_metrics(xr[xr > 0],
-                                           ridge.scene_reference(s, xr[xr > 0], "bonded"))
-            rows.append({"E_kPa": s["solid"]["E"] / 1e3, "eps_um": eps * 1e6,
-                         "h_um": s.mesh_sizes()["h_interface"] * 1e6, "dofs": summary["dofs"],
-                         "steps": summary["steps"], "wall_s": summary["wall_s"],
-                         "height_um": fe_m["height"] * 1e6, "ref_height_um": ref_m["height"] * 1e6,
-                         "bonded_height_um": bonded_m["height"] * 1e6, "base": ridge.scene_base(s),
-                         "fwhm_um": fe_m["fwhm"] * 1e6, "ref_fwhm_um": ref_m["fwhm"] * 1e6,
-                         "peak_um": fe_m["x_peak"] * 1e6, "ref_peak_um": ref_m["x_peak"] * 1e6,
-                         "status": summary["status"],
-                         "small_strain": s["fluid"]["gamma"] / s["solid"]["E"]
-                         <= SMALL_STRAIN * s["geometry"]["solid_thickness"]})
-            curves.append((f"E = {s['solid']['E'] / 1e3:g} kPa, eps = {eps * 1e6:g} um", xr, uy, ref))
+            row, curve = measure(args, base, factor, eps)
+            rows.append(row)
+            curves.append(curve)
     say(f"static wetting ridge, {args.resolution} mesh, t_end = {args.t_end:g} s "
         f"(FE: the coupled model; ref: small-strain layer on the scene's base, {rows[0]['base']}, "
         "same load width; bonded: the same on a bonded base)")
@@ -99,10 +109,7 @@ def main():
             f"{r['height_um'] / r['ref_height_um']:6.3f} {r['bonded_height_um']:7.3f} {r['fwhm_um']:6.2f} "
             f"{r['ref_fwhm_um']:6.2f} {r['peak_um']:7.1f} {r['ref_peak_um']:7.1f}")
     args.out.mkdir(parents=True, exist_ok=True)
-    with open(args.out / "ridges.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(args.out / "ridges.csv", rows)
     _plot(args.out / "profiles.png", curves)
     say(f"  {args.out / 'ridges.csv'}, {args.out / 'profiles.png'}")
     paper = R.PAPER["static_wetting"]["ridges"]
