@@ -4,7 +4,8 @@ blocks are given as `Scales`; ζ, Υ, the channel's Re, ...) and the scaled geom
 steps (`GeometryParams`, `InflowParams`, `StepParams`). Each physics block makes its own typed
 inputs, in its file (`Block.scaled`: `FluidParams` of navier_stokes, `PhaseFieldParams` of
 cahn_hilliard, `WettingParams`, `SolidParams`, the `FiberParams` of each family);
-:func:`block_inputs` assembles them into the `Dimensionless` description.
+:func:`block_inputs` assembles them into the `Dimensionless` description. Pure Python: it
+imports the scene and the blocks (the stages below it), never dolfinx.
 
 Units (paper, "Dimensionless governing equations"): length R (droplet radius; the tube radius
 for the capillary tube), time η₁R/γ, mass ρR³. Hence velocity U = γ/η₁ and stress ρU².

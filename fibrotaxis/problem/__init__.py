@@ -1,6 +1,9 @@
 """A scene's discrete problem: the mixed space of its blocks' fields (`spaces`), the residual
 they compose (`residual`), the boundary conditions of its geometry kind (`boundary`), its
-initial state (`initial`), and its transfer to another mesh (`transfer`).
+initial state (`initial`), and its transfer to another mesh (`transfer`); the mesh of a scene
+(`mesh`) and the solid's material as constants (`materials`). It composes the stages below it
+(blocks, scene, parameters, analysis's observables, time, solve, forms, meshes); `run` and
+above drive it.
 
     problem = build(scene)                  # mesh, space, residual, conditions
     set_initial_state(problem)

@@ -1,6 +1,8 @@
 """Verification problems with exact answers, shared by the tests (which assert) and
 ``scripts/verify_time_and_solid.py`` (which prints the tables): time integration on ODEs
-(`ode`), the solid (`solid_cases`) and its hard cases (`stiff`)."""
+(`ode`), the solid (`solid_cases`) and its hard cases (`stiff`), the fluid on rigid walls
+(`fluid`), the small-strain wetting ridge (`ridge`) and the published benchmark values
+(`benchmarks`). It may import every stage but `studies` and the command line."""
 
 from fibrotaxis.verification.ode import (TIGHT, Oscillator, _ode, amplification_factor, observed_orders,
                   oscillator_energies, oscillator_error)
