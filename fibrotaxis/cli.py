@@ -158,16 +158,17 @@ def contact_line_warning(scene) -> str | None:
 
 def _claim_folder(out, overwrite: bool) -> None:
     """Stop before any compute if `out` holds a run, unless asked to replace it: then the old run
-    is moved aside to `out`.previous (rank 0), whole until the user removes it."""
-    held = held_run(out)
+    is moved aside to `out`.previous (rank 0), whole until the user removes it. Rank 0 decides
+    for all: another rank looking later would see the new run's first files."""
+    from mpi4py import MPI
+    comm = MPI.COMM_WORLD
+    held = comm.bcast(held_run(out) if comm.rank == 0 else None, root=0)
     if held is None:
         return
     if not overwrite:
         raise SceneError(f"{out} holds a run ({held}): --restart {out} goes on from it, "
                          f"--overwrite replaces it (keeping it as {out}.previous), or give "
                          "another --out")
-    from mpi4py import MPI
-    comm = MPI.COMM_WORLD
     if comm.rank == 0:
         print(f"fibrotaxis: the run in {out} ({held}) moved to {move_aside(out)}", flush=True)
     comm.barrier()
@@ -241,7 +242,7 @@ def _report(scene, summary: dict, out) -> int:
         output.say(f"  droplet velocity {summary['velocity_um_per_s']:+.4g} um/s over the last half of "
                    f"{summary['t_end_s']:.4g} s; mass drift {summary['mass_drift_rel']:.2e}, largest "
                    f"energy rise {summary['energy_increase_max']:.2e}")
-    output.say(f"  {out}/summary.json, timeseries.csv, fields.xdmf, *.png")
+    output.say(f"  {out}/summary.json, timeseries.csv, fields-all.xdmf, *.png")
     return 0 if summary["status"] == "completed" else 1
 
 
