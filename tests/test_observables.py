@@ -45,10 +45,11 @@ def test_mass_and_liquid_volume_of_a_uniform_phase(problem):
     Lx, Ly, H, fluid, _ = _box(problem)
     _state(problem, c=_const(0.25))
     assert O.mass(problem) == pytest.approx(0.25 * fluid, rel=1e-12)
-    assert O.liquid_volume(problem) == 0.0                 # χ(1/4) = 0: all gas
+    # χ(1/4) = 0: all gas, to the round-off of the quadrature sum (2e-16 on dolfinx 0.9)
+    assert abs(O.liquid_volume(problem)) <= 1e-12 * fluid
     _state(problem, c=_const(0.5))
     assert O.liquid_volume(problem) == pytest.approx(0.5 * fluid, rel=1e-12)   # χ(1/2) = 1/2
-    assert O.mass_rate(problem) == 0.0
+    assert abs(O.mass_rate(problem)) <= 1e-12 * fluid
 
 
 def test_mass_on_a_stretched_mesh_counts_the_deformed_area(problem):
