@@ -109,8 +109,10 @@ def mesh_sizes(s: dict) -> dict[str, float]:
 
     The preset divides the length the mesh must resolve: the interface width eps with a phase
     field; in the turek_hron channel the flag thickness (coarse: 2 elements across it). Far
-    away the size is `numerics.far_size_ratio` times that, unless `numerics.h_far` is given."""
+    away the size is `numerics.far_size_ratio` times that, unless `numerics.h_far` is given;
+    along the solid surface under the droplet's path it is `numerics.h_contact_line`."""
     num = s["numerics"]
     h_int = num["h_interface"] or resolved_length(s)[1] / RESOLUTIONS[num["resolution"]]
     h_far = num["h_far"] or min(num["far_size_ratio"] * h_int, max(s["geometry"]["box"]) / 8)
-    return {"h_interface": h_int, "h_far": max(h_far, h_int)}
+    return {"h_interface": h_int, "h_far": max(h_far, h_int),
+            "h_contact_line": num["h_contact_line"] or h_int}

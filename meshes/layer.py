@@ -5,7 +5,8 @@ Geometry, in any length unit: the box [0, Lx] × [0, Ly] (× [0, Lz]); the solid
 h_interface fine within `band` of the solid surface and within `droplet_band` of the droplet's
 initial circle (and of the circles it relaxes through, when it starts away from its contact
 angle) or of the points of its present interface (a remesh), and over the boxes of `regions`
-(the droplet's path); they grow to h_far over `transition`. With `symmetric`, the right half is
+(the droplet's path), and to their own sizes over `sized_regions` (the contact lines' strip);
+they grow to h_far over `transition`. With `symmetric`, the right half is
 the mirror image of the left one (gmsh periodic copy), node for node. In 3D the half z ≤ Lz/2
 is meshed and its mirror image about the droplet's mid-plane z = Lz/2 added node for node, so
 that a symmetric scene has a symmetric discrete solution and its section can be sampled on
@@ -39,6 +40,9 @@ class LayerSpec:
     swept: tuple[Cap, ...] = ()
     #: boxes (lo, hi) refined to h_interface, e.g. the region a droplet travels through
     regions: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = field(default=())
+    #: boxes (lo, hi, h) refined to their own size h: the strip of the contact lines and the
+    #: ridge tips along the solid surface
+    sized_regions: tuple[tuple[tuple[float, ...], tuple[float, ...], float], ...] = field(default=())
     #: points of the droplet's interface and inside (a remesh that follows it), refined like
     #: the caps
     interface: tuple[tuple[float, ...], ...] = ()
@@ -153,4 +157,6 @@ def _sizes(spec: LayerSpec) -> None:
         fields.append(_gmsh.points_threshold(spec.interface, h, H, band, spec.transition))
     for lo, hi in spec.regions:
         fields.append(_gmsh.box_field(lo, hi, h, H, spec.transition))
+    for lo, hi, size in spec.sized_regions:
+        fields.append(_gmsh.box_field(lo, hi, size * scale, H, spec.transition))
     _gmsh.background(fields)

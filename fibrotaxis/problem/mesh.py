@@ -11,7 +11,7 @@ import dataclasses
 from mpi4py import MPI
 
 from fibrotaxis.geometry import (BAND_IN_EPS, BAND_IN_FLAG_THICKNESS, TRANSITION_IN_H_FAR, Cap,
-                       cap_on_plane, relaxation_caps)
+                       cap_extent, cap_on_plane, relaxation_caps)
 from fibrotaxis.meshes import ChannelSpec, LayerSpec, MeshData, TubeSpec, build
 
 __all__ = ["mesh_spec", "build_mesh", "follow_spec", "droplet_band"]
@@ -82,7 +82,28 @@ def _layer_spec(scene, s: float) -> LayerSpec:
                      droplet_band=droplet_band(scene, s) if "droplet" in scene else band,
                      transition=TRANSITION_IN_H_FAR * H, caps=caps, swept=swept,
                      filled=scene["numerics"]["follow_interface"],
-                     regions=regions, symmetric=geo["symmetric_mesh"], half=geo["half_domain"])
+                     regions=regions, sized_regions=_contact_line_strip(scene, s, box, t, band),
+                     symmetric=geo["symmetric_mesh"], half=geo["half_domain"])
+
+
+def _contact_line_strip(scene, s: float, box, t: float, band: float):
+    """The strip along the solid surface, `band` to either side, refined to
+    numerics.h_contact_line where the contact lines and the ridge tips go: over the droplet's
+    path, or its initial base (follow_interface, or no path), widened by the band; in 3D over
+    the droplet's z extent."""
+    h_cl = scene["numerics"]["h_contact_line"]
+    if h_cl is None:
+        return ()
+    d = scene["droplet"]
+    if d["path"] and not scene["numerics"]["follow_interface"]:
+        a, b = (x * s for x in d["path"])
+    else:
+        a, b, _ = cap_extent(d["R"] * s, d["theta0_deg"], d["x0"] * s, t)
+    lo, hi = (a - band, t - band), (b + band, t + band)
+    if len(box) == 3:
+        z, R = box[2] / 2, d["R"] * s
+        lo, hi = lo + (z - R - band,), hi + (z + R + band,)
+    return ((lo, hi, h_cl * s),)
 
 
 def _droplet_refinement(scene, s: float, box, t: float, band: float):

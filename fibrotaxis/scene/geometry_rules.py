@@ -116,6 +116,19 @@ def resolution(s: dict) -> None:
              f"{eps / MIN_POINTS_PER_EPS:g}")
 
 
+def contact_line_size(s: dict) -> None:
+    """The contact lines' strip is a droplet's on a solid layer, and no coarser than the
+    interfaces."""
+    h_cl, h = s["numerics"]["h_contact_line"], mesh_sizes(s)["h_interface"]
+    if h_cl is None:
+        return
+    if s["geometry"]["kind"] != "layer" or "droplet" not in s or "solid" not in s["scene"]["physics"]:
+        fail("'numerics.h_contact_line' refines a droplet's contact lines on a solid layer: "
+             "this scene has none")
+    if h_cl > h * (1 + 1e-12):
+        fail(f"'numerics.h_contact_line' = {h_cl:g} must be <= 'numerics.h_interface' = {h:g}")
+
+
 def _droplet_extent(s: dict) -> tuple[float, float, float]:
     """x range and top of the initial droplet, a free one or a cap (its angle defaulted here)."""
     d, eps = s["droplet"], s["numerics"]["eps"]

@@ -13,10 +13,11 @@ from typing import Any
 
 from fibrotaxis.blocks import BLOCKS
 
-from fibrotaxis.scene.geometry_rules import (channel_keys, clear_of_walls, droplet_fits,
-                                             droplet_path, droplet_thick, follow_interface,
-                                             half_domain, inflow, layer_solid, relaxed_cap_fits,
-                                             resolution, solid_alone, symmetric_mesh, tube)
+from fibrotaxis.scene.geometry_rules import (channel_keys, clear_of_walls, contact_line_size,
+                                             droplet_fits, droplet_path, droplet_thick,
+                                             follow_interface, half_domain, inflow, layer_solid,
+                                             relaxed_cap_fits, resolution, solid_alone,
+                                             symmetric_mesh, tube)
 from fibrotaxis.scene.load import apply_overrides
 from fibrotaxis.scene.schema import (SceneError, block_needs, fail, missing, physics_blocks, schema,
                                      wanted_sections)
@@ -256,8 +257,9 @@ def _fieldsplit_schur(s: dict) -> None:
 #: the scene's cross-key rules on its geometry and numerics, in the order they are checked (the
 #: first failure is reported)
 RULES = (_required_numbers, _time_keys, channel_keys, inflow, tube, layer_solid, _step_sizes,
-         resolution, droplet_fits, clear_of_walls, relaxed_cap_fits, droplet_thick, droplet_path,
-         follow_interface, symmetric_mesh, half_domain, _mesh_motion, solid_alone)
+         resolution, contact_line_size, droplet_fits, clear_of_walls, relaxed_cap_fits,
+         droplet_thick, droplet_path, follow_interface, symmetric_mesh, half_domain, _mesh_motion,
+         solid_alone)
 #: the rules of the linear solver, checked after the blocks' own
 SOLVER_RULES = (_fieldsplit, _fieldsplit_schur)
 

@@ -122,6 +122,10 @@ _CORE: dict[str, dict[str, Key]] = {
         "h_interface": Key(FLOAT, None, positive,
                            "mesh size at the interfaces [m] (default: eps / preset factor; "
                            "turek_hron: at the cylinder and flag, flag thickness / factor)"),
+        "h_contact_line": Key(FLOAT, None, positive,
+                              "mesh size in a strip along the solid surface over the droplet's "
+                              "path [m], BAND_IN_EPS eps to either side: the contact lines and "
+                              "the ridge tips (default: h_interface; must not exceed it)"),
         "h_far": Key(FLOAT, None, positive, "mesh size far from the interfaces [m] "
                      "(default: far_size_ratio h_interface, at most the largest box side / 8)"),
         "far_size_ratio": Key(FLOAT, 8.0, closed_interval(1.0, 100.0),
