@@ -15,7 +15,7 @@ from fibrotaxis.forms.kinematics import deformation_gradient
 from fibrotaxis.forms.solid import EXP_MAX
 from fibrotaxis.time.guards import J_MIN
 
-__all__ = ["SolidHealth", "solid_health", "SolidBreakdown", "J_MIN", "level_set_points", "on_plane",
+__all__ = ["SolidHealth", "solid_health", "RidgeTips", "SolidBreakdown", "J_MIN", "level_set_points", "on_plane",
            "fit_circle", "contact_angle", "crossings_along", "surface_profile", "apparent_angles"]
 
 
@@ -59,6 +59,54 @@ def solid_health(u, material) -> SolidHealth:
     min_J = _extrema(ufl.det(F), mesh, degree)[0]
     exponents = [_extrema(f.exponent(F), mesh, 2 * (k - 1))[1] for f in material.fibers]
     return SolidHealth(min_J=min_J, max_fiber_exponent=max(exponents, default=0.0))
+
+
+class RidgeTips:
+    """The solid at the ridge tips: the largest fiber strain H − 1 (over the families; 0 without
+    fibers) and the largest |∇u| in the solid (its cells `solid_cells`) within a radius of given
+    surface points (reference coordinates), at the nodes of the DG space in which both are exact for the displacement's
+    degree k (degree 2 (k − 1)). The expressions are compiled once, on the displacement's space
+    `V_u`."""
+
+    def __init__(self, V_u, material, solid_cells, y_surface: float):
+        mesh = V_u.mesh
+        V = compat.function_space(mesh, "DG", 2 * (compat.element_degree(V_u) - 1))
+        self.u = fem.Function(V_u)
+        F = deformation_gradient(self.u)
+        grad = F - ufl.Identity(F.ufl_shape[0])
+        exprs = {"grad": ufl.sqrt(ufl.inner(grad, grad))}
+        if material.fibers:
+            strain = material.fibers[0].stretch_invariant(F) - 1
+            for f in material.fibers[1:]:
+                strain = ufl.max_value(strain, f.stretch_invariant(F) - 1)
+            exprs["strain"] = ufl.max_value(strain, 0.0)
+        self.expressions = {k: compat.expression(e, V) for k, e in exprs.items()}
+        self.values = {k: fem.Function(V) for k in exprs}
+        self.n = V.dofmap.index_map.size_local
+        self.x = V.tabulate_dof_coordinates()[:self.n]
+        self.solid = np.zeros(self.n, dtype=bool)
+        dofs = np.concatenate([V.dofmap.cell_dofs(c) for c in solid_cells]) if len(solid_cells) \
+            else np.zeros(0, dtype=np.int32)
+        self.solid[dofs[dofs < self.n]] = True
+        self.y_surface, self.comm = y_surface, mesh.comm
+
+    def __call__(self, u, xs, radius: float) -> list[tuple[float, float]]:
+        """(H − 1, |∇u|) at each point of `xs` for the displacement u (on `V_u`)."""
+        self.u.x.array[:] = u.x.array
+        for name, f in self.values.items():
+            f.interpolate(self.expressions[name])
+
+        def largest(name, near):
+            if name not in self.values:
+                return 0.0
+            local = self.values[name].x.array[:self.n][near].max(initial=0.0)
+            return self.comm.allreduce(float(local), op=MPI.MAX)
+
+        out = []
+        for x in xs:
+            near = self.solid & (np.hypot(self.x[:, 0] - x, self.x[:, 1] - self.y_surface) <= radius)
+            out.append((largest("strain", near), largest("grad", near)))
+        return out
 
 
 # --- the phase field's interface ------------------------------------------------------------------

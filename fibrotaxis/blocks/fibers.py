@@ -7,7 +7,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from fibrotaxis.blocks.keys import FLOAT, REQUIRED, Key, closed_interval, non_negative, positive, unit_vector
+from fibrotaxis.blocks.keys import (FLOAT, REQUIRED, Key, choice, closed_interval, non_negative,
+                                    positive, unit_vector)
 
 from fibrotaxis.blocks.block import Block, Scaled, Scales
 
@@ -20,12 +21,18 @@ FAMILY_KEYS = {
     "direction": Key(list, None, unit_vector, "fiber unit vector in the reference configuration"),
     "switch_delta": Key(FLOAT, 0.0, non_negative,
                         "width of the smoothed tension switch in H - 1 (0: sharp, as the paper)"),
+    "energy": Key(str, "printed", choice("printed", "hgo"),
+                  "the energy's factor: k1/k2 (exp(k2 <H-1>^2) - 1) as the paper prints it, or "
+                  "k1/(2 k2) (...) of Holzapfel, Gasser & Ogden, on which Nolan et al. 2014 "
+                  "build (the same law at half the k1)"),
 }
+#: the fiber energy's factor in units of k1/k2, per `energy` form
+ENERGY_FACTOR = {"printed": 1.0, "hgo": 0.5}
 
 
 @dataclass(frozen=True)
 class FiberParams:
-    """One fiber family: k₁* in the stress unit, k₂, the unit direction d in the reference
+    """One fiber family: k₁* in the stress unit (the printed form's: HGO's k₁/2), k₂, the unit direction d in the reference
     configuration, the tension switch's width, and its Υ (None without a surface tension)."""
 
     k1: float
@@ -58,7 +65,8 @@ def scaled(s: dict, scales: Scales) -> tuple[FiberParams, ...]:
     out = []
     for fam in families(s):
         U_fam = fam["k1"] * f["eta1"] ** 2 / (sol["rho_s"] * f["gamma"] ** 2) if f is not None else None
-        out.append(FiberParams(k1=fam["k1"] / scales.stress, k2=fam["k2"],
+        k1 = fam["k1"] * ENERGY_FACTOR[fam["energy"]]
+        out.append(FiberParams(k1=k1 / scales.stress, k2=fam["k2"],
                                direction=fiber_direction(fam, dim),
                                switch_delta=fam["switch_delta"], Upsilon=U_fam))
     return tuple(out)

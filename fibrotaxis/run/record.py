@@ -19,7 +19,8 @@ __all__ = ["DropletRecorder", "ChannelRecorder", "DROPLET_COLUMNS", "CHANNEL_COL
 
 #: the columns of a droplet scene's timeseries.csv (docs/outputs.md)
 DROPLET_COLUMNS = ["t_s", "x_c_um", "v_um_per_s", "alpha_L_deg", "alpha_R_deg", "uy_L_um",
-                   "uy_R_um", "liquid_volume_rel", "energy", "dissipation_per_s",
+                   "uy_R_um", "fiber_strain_L", "fiber_strain_R", "grad_u_L", "grad_u_R",
+                   "liquid_volume_rel", "energy", "dissipation_per_s",
                    "wall_source_per_s", "dt_s", "newton_its", "wall_s", "err_est", "rejected",
                    "newton_its_rejected"]
 #: the columns of the Turek–Hron channel's timeseries.csv
@@ -47,7 +48,7 @@ class _Recorder:
         self.time_errors = []        # accepted steps' err (relative to the tolerance)
 
     #: attributes that hold the problem or its mesh: rebuilt, not part of the state
-    _BOUND = ("problem", "d", "surface_c", "surface_u", "P1v")
+    _BOUND = ("problem", "d", "surface_c", "surface_u", "P1v", "tips")
 
     def state(self) -> dict:
         """The rows, counters and accumulated budgets (copies; for a checkpoint), the wall
@@ -127,6 +128,11 @@ class DropletRecorder(_Recorder):
         self.surface_c = self._section("c")
         self.surface_u = self._section("u") if self.deformable else None
         self.P1v = compat.function_space(problem.mesh, "Lagrange", 1, (problem.mesh.geometry.dim,))
+        self.tips = None
+        if self.deformable and self.plane is None:
+            md = problem.meshdata
+            self.tips = D.RidgeTips(problem.fields.collapsed("u")[0], problem.material,
+                                    md.cell_tags.find(T.SOLID), self.y_surface)
 
     def _section(self, name: str) -> np.ndarray:
         """A field's dofs on the solid surface (in 3D, those on the section's plane)."""
@@ -205,9 +211,19 @@ class DropletRecorder(_Recorder):
                "alpha_L_deg": aL, "alpha_R_deg": aR,
                "uy_L_um": triple[2] * self.L_um if triple else NAN,
                "uy_R_um": triple[3] * self.L_um if triple else NAN,
+               **self.tip_columns(triple is not None),
                "liquid_volume_rel": O.liquid_volume(p) / self.volume0}
         row.update(zip(("energy", "dissipation_per_s", "wall_source_per_s"), self.energy_law[-1][1:]))
         return self._append(row, result, step)
+
+    def tip_columns(self, found: bool) -> dict:
+        """The largest fiber strain H − 1 and |∇u| in the solid within ε of each contact line
+        (2D; NaN without contact lines or a solid)."""
+        if self.tips is None or not found:
+            return dict.fromkeys(("fiber_strain_L", "fiber_strain_R", "grad_u_L", "grad_u_R"), NAN)
+        (hL, gL), (hR, gR) = self.tips(self.problem.field("u"), (self.contact_x[0], self.contact_x[-1]),
+                                       self.d.Cn)
+        return {"fiber_strain_L": hL, "fiber_strain_R": hR, "grad_u_L": gL, "grad_u_R": gR}
 
     def _energy_law(self, t, energy):
         rates = O.energy_rates(self.problem)
