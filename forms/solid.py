@@ -5,7 +5,7 @@ Strain energy (paper, Eqs. w_solidgeneral, w_iso, w_solid), d the space dimensio
 
     W     = W_vol + W_iso + Σ_families W_aniso
     W_vol = κ/2 (½ (J² − 1) − ln J)
-    W_iso = μ/2 (J^(−2/d) tr C − d)
+    W_iso = μ/2 (J^(−2/d) tr C − d)      (or plane strain of the 3D law, PlaneStrainNeoHookean)
     W_aniso = k₁/k₂ (exp(k₂ ⟨H − 1⟩²) − 1),   H = tr(C A) = d₀·C d₀,   A = d₀ ⊗ d₀
 
 ⟨·⟩ is the positive part: fibers carry no load in compression (H < 1). St. Venant–Kirchhoff::
@@ -31,7 +31,7 @@ import ufl
 
 from fibrotaxis.forms.kinematics import deformation_gradient, right_cauchy_green
 
-__all__ = ["NeoHookean", "SaintVenantKirchhoff", "FiberFamily", "FiberReinforced", "first_piola",
+__all__ = ["NeoHookean", "PlaneStrainNeoHookean", "SaintVenantKirchhoff", "FiberFamily", "FiberReinforced", "first_piola",
            "stress_tangent", "solid_momentum", "EXP_MAX", "bulk_shear_from_E_nu"]
 
 #: exponents k₂⟨H−1⟩² beyond this are continued by a quadratic Taylor expansion of exp, so the
@@ -57,6 +57,21 @@ class NeoHookean:
         C = right_cauchy_green(F)
         W_vol = self.kappa / 2 * ((J**2 - 1) / 2 - ufl.ln(J))     # volumetric
         W_iso = self.mu / 2 * (J ** (-2 / d) * ufl.tr(C) - d)      # isochoric
+        return W_vol + W_iso
+
+
+@dataclass(frozen=True)
+class PlaneStrainNeoHookean(NeoHookean):
+    """The 3D neo-Hookean law in plane strain (F₃₃ = 1, so J₃ = J and tr C₃ = tr C + 1), a 2D
+    alternative to the paper's d = 2 split: W_vol as above, W_iso = μ/2 (J^(−2/3) (tr C + 1) − 3).
+    At small strain σ = λ tr ε I + 2μ ε with the 3D λ = κ − 2μ/3."""
+
+    def strain_energy(self, F):
+        if F.ufl_shape[0] != 2:
+            raise ValueError("plane strain is a 2D law")
+        J = ufl.det(F)
+        W_vol = self.kappa / 2 * ((J**2 - 1) / 2 - ufl.ln(J))
+        W_iso = self.mu / 2 * (J ** (-2 / 3) * (ufl.tr(right_cauchy_green(F)) + 1) - 3)
         return W_vol + W_iso
 
 

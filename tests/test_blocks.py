@@ -102,7 +102,8 @@ def test_fiber_direction():
 
 
 def test_each_fiber_family_scaled_with_its_upsilon():
-    family = {"k1": 50e3, "k2": 7.0, "beta_deg": 60.0, "direction": None, "switch_delta": 0.0}
+    family = {"k1": 50e3, "k2": 7.0, "beta_deg": 60.0, "direction": None, "switch_delta": 0.0,
+              "energy": "printed"}
     table = {"fibers": dict(family, additional=[dict(family, k1=10e3, beta_deg=120.0)]),
              "solid": {"rho_s": 1000.0}, "fluid": FLUID, "geometry": {"box": [1e-3, 5e-4]}}
     first, second = fibers.scaled(table, DROPLET)
@@ -111,6 +112,15 @@ def test_each_fiber_family_scaled_with_its_upsilon():
     alone = fibers.scaled({k: v for k, v in table.items() if k != "fluid"}, DROPLET)
     assert alone[0].Upsilon is None and alone[0].k1 == first.k1
     assert fibers.families({}) == [] and len(fibers.families(table)) == 2
+
+
+def test_the_hgo_fiber_energy_is_the_printed_one_at_half_the_k1():
+    """k₁/(2k₂)(exp(k₂⟨H−1⟩²) − 1) is k₁/k₂(...) with k₁ halved; Υ stays that of the given k₁."""
+    family = {"k1": 6e3, "k2": 7.0, "beta_deg": 40.0, "direction": None, "switch_delta": 0.0}
+    table = {"solid": {"rho_s": 1000.0}, "fluid": FLUID, "geometry": {"box": [1e-3, 5e-4]}}
+    (printed,), (hgo,) = (fibers.scaled(dict(table, fibers=dict(family, energy=e, additional=[])),
+                                        DROPLET) for e in ("printed", "hgo"))
+    assert hgo.k1 == printed.k1 / 2 and hgo.Upsilon == printed.Upsilon
 
 
 def test_the_fluids_viscosity_in_each_scaling():

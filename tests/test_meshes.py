@@ -11,6 +11,8 @@ from mpi4py import MPI
 from fibrotaxis import compat
 from fibrotaxis.run import output
 from fibrotaxis.meshes import tags as T
+from fibrotaxis.parameters import dimensionless
+from fibrotaxis.problem.mesh import mesh_spec
 from meshtools import build, edges, edges_along, expected_measures, is_mirror_image, measure
 
 KINDS = ["fig3", "tube", "rigid", "symmetric", "fig2_3d"]
@@ -55,6 +57,30 @@ def test_size_field_gives_h_at_the_solid_surface(built):
         assert np.abs(lengths - 1).max() < 0.02
     else:
         assert 0.7 < lengths.mean() < 1.05 and lengths.max() < 1.3  # finer: see TET_EDGE_FACTOR
+
+
+def test_the_contact_line_strip_has_its_own_size():
+    """numerics.h_contact_line: the surface facets over the droplet's path (widened by the
+    band) are h_contact_line long (2D: gmsh spaces curve nodes at the field's size), those
+    beyond it h_interface."""
+    from fibrotaxis.meshes.layer import build as build_layer
+    from meshtools import load
+    s = load("fig3")
+    h = s.mesh_sizes()["h_interface"]
+    R = dimensionless(s).length
+    spec = mesh_spec(s.with_overrides({"numerics.h_contact_line": h / 2,
+                                       "droplet.path": [100e-6, 600e-6]}), R)
+    (lo, hi, size), = spec.sized_regions
+    assert size == pytest.approx(h / 2 / R)
+    md = build_layer(spec, MPI.COMM_WORLD)
+    m = md[0]
+    facets = md[2].indices[md[2].values == T.SURFACE]
+    points = compat.entity_coordinates(m, 1, facets)
+    length, x = edges(points).mean(axis=0), points[:, :, 0].mean(axis=1)
+    inside = (x > lo[0] + size) & (x < hi[0] - size)
+    outside = (x < lo[0] - spec.transition) | (x > hi[0] + spec.transition)
+    assert np.abs(length[inside] / size - 1).max() < 0.02
+    assert np.abs(length[outside] / spec.h_interface - 1).max() < 0.02 and outside.any()
 
 
 def test_size_field_gives_h_along_the_droplet(built):

@@ -65,6 +65,12 @@ BAD = {
     "droplet through the top": ({"droplet.R": 400e-6, "droplet.x0": 500e-6}, ["droplet", "box[1]"]),
     "solid thicker than the box": ({"geometry.solid_thickness": 600e-6}, ["solid_thickness", "box height"]),
     "interface not resolved": ({"numerics.h_interface": 15e-6}, ["h_interface", "eps", "eps/2"]),
+    "contact lines coarser than the interfaces": ({"numerics.h_contact_line": 20e-6},
+                                                  ["h_contact_line", "<=", "h_interface"]),
+    "negative contact line size": ({"numerics.h_contact_line": -1e-6}, ["h_contact_line", "> 0"]),
+    "plane strain in 3D": ({"solid.material": "neo_hookean_plane_strain",
+                            "geometry.box": [1e-3, 5e-4, 5e-4]}, ["neo_hookean_plane_strain", "2D"]),
+    "unknown fiber energy": ({"fibers.energy": "hgo2"}, ["fibers.energy", "printed", "hgo"]),
     "zero time step": ({"numerics.dt": 0.0}, ["numerics.dt", "> 0"]),
     "negative time step": ({"numerics.dt": -1e-6}, ["numerics.dt", "> 0"]),
     "rho_inf": ({"numerics.rho_inf": 1.5}, ["numerics.rho_inf", "[0, 1]"]),
@@ -202,3 +208,9 @@ def test_an_empty_droplet_path_refines_the_cap_alone():
     assert spec.regions == () and len(spec.caps) == 1
     with pytest.raises(SceneError, match="droplet.path.*a list of 0 or 2 numbers"):
         scene.load("fig3", {"droplet.path": [1e-4]})
+
+
+def test_the_contact_line_size_needs_a_droplet_on_a_solid():
+    with pytest.raises(SceneError, match="h_contact_line.*this scene has none"):
+        scene.load("capillary_tube", {"numerics.h_contact_line": 1e-6})
+    assert scene.load("fig6b", {"numerics.h_contact_line": 3e-6}).mesh_sizes()["h_contact_line"] == 3e-6

@@ -105,6 +105,19 @@ def test_small_strain_limit_3d_is_linear_elasticity_with_E_nu():
         assert E == pytest.approx(2 * (1 + nu), rel=1e-5) and nu_h == pytest.approx(nu, abs=1e-5)
 
 
+def test_plane_strain_law_is_3d_linear_elasticity_in_plane_strain_at_small_strain():
+    """solid.material = neo_hookean_plane_strain: P = λ tr ε I + 2μ ε with the 3D λ = κ − 2μ/3
+    at a small random strain (to the strain's square), unlike the d = 2 split (λ₂ = κ − μ)."""
+    from fibrotaxis.forms.solid import FiberReinforced, NeoHookean, PlaneStrainNeoHookean
+    kappa, mu, s = 2 * 1.25 / (3 * 0.5), 1.0, 1e-6           # nu = 1/4
+    grad = RNG.standard_normal((2, 2))
+    eps = s * (grad + grad.T) / 2
+    for law, lmbda in ((PlaneStrainNeoHookean, kappa - 2 * mu / 3), (NeoHookean, kappa - mu)):
+        P = V.ufl_P_at(np.eye(2) + s * grad, lambda m: FiberReinforced(law(kappa, mu)))
+        linear = lmbda * np.trace(eps) * np.eye(2) + 2 * mu * eps
+        assert np.abs(P - linear).max() < 1e-4 * np.abs(linear).max()
+
+
 def test_small_strain_limit_2d_is_the_2d_continuum_of_kappa_mu():
     """d = 2 in J^(−2/d): a 2D solid with bulk κ and shear μ, so E₂ = 4κμ/(κ + μ),
     ν₂ = (κ − μ)/(κ + μ) (equal to E, ν only at ν = 1/4)."""

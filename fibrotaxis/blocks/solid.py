@@ -23,7 +23,7 @@ from fibrotaxis.blocks.keys import FLOAT, REQUIRED, Key, choice, each, finite, o
 from fibrotaxis.blocks.block import Block, Complement, Field, Scaled, Scales
 
 #: matrix strain energies of the solid (fibrotaxis.forms.solid)
-MATERIALS = ("neo_hookean", "saint_venant_kirchhoff")
+MATERIALS = ("neo_hookean", "neo_hookean_plane_strain", "saint_venant_kirchhoff")
 
 
 class Profile(NamedTuple):
@@ -82,6 +82,12 @@ def stiffness(s: dict) -> str | None:
     return None
 
 
+def plane_strain_in_2d(s: dict) -> str | None:
+    if s["solid"]["material"] == "neo_hookean_plane_strain" and len(s["geometry"]["box"]) != 2:
+        return "'solid.material' = 'neo_hookean_plane_strain' is a 2D law: this box is 3D"
+    return None
+
+
 def term(ctx):
     Y, Yd, k = ctx.Y, ctx.Yd, ctx.k.solid
     gravity = k.load * k.gravity if k.gravity is not None else None
@@ -122,12 +128,13 @@ BLOCK = Block(
         "E_right": Key(FLOAT, None, positive, "Young's modulus at x = box[0] [Pa] (linear profile)"),
         "nu": Key(FLOAT, REQUIRED, open_interval(-1.0, 0.5), "Poisson's ratio of the matrix"),
         "material": Key(str, "neo_hookean", choice(*MATERIALS),
-                        "matrix strain energy: the paper's neo-Hookean, or St. Venant-Kirchhoff "
-                        "(Lame constants of E, nu; plane strain in 2D)"),
+                        "matrix strain energy: the paper's neo-Hookean (in 2D its d = 2 "
+                        "isochoric split), the 3D neo-Hookean in plane strain (2D only), or St. "
+                        "Venant-Kirchhoff (Lame constants of E, nu; plane strain in 2D)"),
         "gravity": Key(list, None, each(finite, (2, 3)),
                        "body force per unit mass on the solid [m/s^2], a vector (default none)"),
     }},
-    rules=(stiffness,),
+    rules=(stiffness, plane_strain_in_2d),
     scaled=Scaled("solid", scaled, constants=False),
     fields=(Field("u", "Lagrange", 2, vector=True, algebraic=False),
             Field("v", "Lagrange", 2, vector=True, algebraic=False)),

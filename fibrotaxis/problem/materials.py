@@ -7,7 +7,8 @@ import ufl
 from dolfinx import fem
 from petsc4py import PETSc
 
-from fibrotaxis.forms.solid import FiberFamily, FiberReinforced, NeoHookean, SaintVenantKirchhoff
+from fibrotaxis.forms.solid import (FiberFamily, FiberReinforced, NeoHookean, PlaneStrainNeoHookean,
+                                    SaintVenantKirchhoff)
 
 __all__ = ["solid_material"]
 
@@ -18,6 +19,7 @@ def _constant(mesh, value):
 
 #: the matrix laws of `solid.material` and their moduli (fields of `parameters.SolidParams`)
 MATRICES = {"neo_hookean": (NeoHookean, ("kappa", "mu")),
+            "neo_hookean_plane_strain": (PlaneStrainNeoHookean, ("kappa", "mu")),
             "saint_venant_kirchhoff": (SaintVenantKirchhoff, ("lmbda", "mu"))}
 
 
