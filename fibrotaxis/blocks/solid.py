@@ -83,6 +83,7 @@ def stiffness(s: dict) -> str | None:
 
 
 def plane_strain_in_2d(s: dict) -> str | None:
+    """The 3D neo-Hookean law in plane strain is a 2D material."""
     if s["solid"]["material"] == "neo_hookean_plane_strain" and len(s["geometry"]["box"]) != 2:
         return "'solid.material' = 'neo_hookean_plane_strain' is a 2D law: this box is 3D"
     return None
