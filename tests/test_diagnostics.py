@@ -98,6 +98,23 @@ def test_apparent_angles_on_a_flat_surface_are_the_cap_angle():
     assert radius == pytest.approx(R, rel=1e-12)
 
 
+def test_the_ridge_tips_of_a_known_displacement(square):
+    """u = (s x², 0) on the cells below y = 1/2 (the "solid", surface y = 1/2): H − 1 =
+    (1 + 2 s x)² − 1 and |∇u| = 2 s x, exact at the DG2 nodes (every 1/12): their largest
+    within r = 0.2 of x = 0.5 are at x = 8/12; no solid cells: zeros."""
+    s = 0.05
+    u = _function(square, 2, lambda x: np.vstack([s * x[0] ** 2, 0 * x[0]]), (2,))
+    tdim = square.topology.dim
+    below = dmesh.locate_entities(square, tdim, lambda x: x[1] <= 0.5 + 1e-12)
+    tips = D.RidgeTips(u.function_space, MATERIAL, below, 0.5)
+    (strain, grad), = tips(u, [0.5], 0.2)
+    x = 8 / 12
+    assert strain == pytest.approx((1 + 2 * s * x) ** 2 - 1, rel=1e-12)
+    assert grad == pytest.approx(2 * s * x, rel=1e-12)
+    assert D.RidgeTips(u.function_space, MATERIAL, np.zeros(0, dtype=np.int32), 0.5)(
+        u, [0.5], 0.2) == [(0.0, 0.0)]
+
+
 def test_surface_profile_of_a_known_displacement(square):
     u = _function(square, 2, lambda x: np.vstack([0.01 * x[0], 0.1 * x[0] * (1 - x[0])]), (2,))
     V = u.function_space
