@@ -30,11 +30,12 @@ QUANTITIES = ("uy_L_um", "uy_R_um", "fiber_strain_L", "fiber_strain_R", "grad_u_
 
 
 def run_folders(paths: list[Path]) -> list[RunData]:
+    """The run folders given, or those in them or in their runs/ (a sweep's)."""
     found = []
     for p in paths:
-        candidates = [p] if (p / "scene.toml").is_file() else sorted((p / "runs").glob("*/"))
-        found += [RunData(c) for c in candidates if (c / "scene.toml").is_file()]
-    return found
+        found += [p] if (p / "scene.toml").is_file() else \
+            [f.parent for f in sorted(p.glob("*/scene.toml")) + sorted(p.glob("runs/*/scene.toml"))]
+    return [RunData(f) for f in found]
 
 
 def slope(t, x, lo, hi) -> float:
@@ -56,8 +57,10 @@ def measure(run: RunData, window: tuple[float, float]) -> dict:
     row.update(v_um_per_s=slope(t, x, lo, hi), v_error=abs(halves[1] - halves[0]) / 2)
     sel = (t >= lo) & (t <= hi)
     row.update({q: float(np.nanmean(s[q][sel])) if q in s else math.nan for q in QUANTITIES})
-    row["v_per_ridge_difference_per_s"] = row["v_um_per_s"] / (row["uy_L_um"] - row["uy_R_um"])
-    row.update(steps=len(t), newton=int(s["newton_its"].sum() + s["newton_its_rejected"].sum()),
+    difference = row["uy_L_um"] - row["uy_R_um"]
+    row["v_per_ridge_difference_per_s"] = row["v_um_per_s"] / difference if difference else math.nan
+    redone = s.get("newton_its_rejected", np.zeros(1))
+    row.update(steps=len(t), newton=int(s["newton_its"].sum() + redone.sum()),
                wall_s=float(s["wall_s"][-1]),
                dofs=(run.summary or {}).get("dofs", math.nan))
     return row
@@ -68,7 +71,8 @@ def group_key(run: RunData) -> tuple:
     sc = run.scene
     fibers = sc.get("fibers", {})
     return (sc["scene"]["name"], fibers.get("k1"), fibers.get("energy", "printed"),
-            sc["solid"]["E"], sc["wetting"]["theta_deg"], fibers.get("beta_deg"), sc["numerics"]["eps"])
+            sc.get("solid", {}).get("E"), sc.get("wetting", {}).get("theta_deg"),
+            fibers.get("beta_deg"), sc["numerics"]["eps"])
 
 
 def richardson(rows: list[dict]) -> str:

@@ -267,3 +267,24 @@ def _fig6c(out, stdout):
     got = claims(out, "fig6c (2 of 2 runs completed)")
     ratios = [number(got[f"u_y(L) over u_y(R) at zeta = {z} [%]"]["ours"]) for z in ("0.068", "0.0026")]
     assert ratios[0] > ratios[1] > 0              # the left ridge the higher, less so when stiff
+
+
+@check("contact_line_study.py")
+def _contact_line_study(out, stdout):
+    import sys
+    import numpy as np
+    # the stored side-wall run (rigid wall, medium mesh h = eps/3, 0.1 s): one row, its velocity
+    # the least-squares slope of x_c over 0.05-0.1 s recomputed here
+    (row,) = rows(out / "study.csv")
+    series = rows(Path(__file__).parent / "data" / "runs" / "side_wall" / "timeseries.csv")
+    t, x = (np.array([r[k] for r in series]) for k in ("t_s", "x_c_um"))
+    window = (t >= 0.05 - 1e-12) & (t <= 0.1 + 1e-12)
+    assert row["v_um_per_s"] == pytest.approx(np.polyfit(t[window], x[window], 1)[0], rel=1e-12)
+    assert row["h_cl_um"] == pytest.approx(40 / 3) and row["eps_over_h"] == pytest.approx(3)
+    assert 0 < row["v_error"] < abs(row["v_um_per_s"]) and row["steps"] == len(series)
+    # the observed order and Richardson value of v = 100 - 50 (h/eps)^2 at eps/h = 3, 4, 16/3
+    sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
+    from contact_line_study import richardson
+    sizes = [{"eps_over_h": n, "v_um_per_s": 100 - 50 / n**2} for n in (3, 4, 16 / 3)]
+    assert "observed order 2.00; Richardson v = 100 um/s" in richardson(sizes)
+    assert "no observed order" in richardson(sizes[:2] + [{"eps_over_h": 6, "v_um_per_s": 0.0}])

@@ -28,6 +28,7 @@ TINY = {
     # three steps: the fit over the second half needs two of them
     "capillary_tube.py": ["--Ca", "6e-3", "--t-end", "0.03", "--out", "{out}"],
     "compare_runs.py": ["{runs}", "{runs}", "--out", "{out}"],
+    "contact_line_study.py": ["{runs}", "--out", "{out}/study.csv"],
     "convergence.py": ["time", "--scene", "rigid_droplet", "--t-end", "2e-4", "--fixed", "1e-4",
                        "--tolerances", "1e-1", "--out", "{out}"],
     "fig2.py": ["--quick", "--out", "{out}"],
