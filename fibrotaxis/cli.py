@@ -99,9 +99,12 @@ def cmd_mesh(args) -> int:
     xdmf = output.write_mesh(md, out / "mesh.xdmf")
     sizes = scene.mesh_sizes()
     name, resolved = scene.resolved_length()
+    strip = (f", at the contact lines {sizes['h_contact_line'] * 1e6:.3g} um = {name}/"
+             f"{resolved / sizes['h_contact_line']:.3g}"
+             if sizes["h_contact_line"] < sizes["h_interface"] else "")
     output.say(f"scene {scene.name}: {tdim}D mesh, {ncells} cells, {nverts} vertices; h at the "
                f"interfaces {sizes['h_interface'] * 1e6:.3g} um = {name}/"
-               f"{resolved / sizes['h_interface']:.3g}, far {sizes['h_far'] * 1e6:.3g} um"
+               f"{resolved / sizes['h_interface']:.3g}{strip}, far {sizes['h_far'] * 1e6:.3g} um"
                f" (length unit {dimless.length * 1e6:.4g} um)")
     output.say(f"  {xdmf}")
     if m.comm.rank == 0 and m.comm.size == 1 and scene["outputs"]["pictures"]:
