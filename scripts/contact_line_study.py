@@ -8,8 +8,8 @@
 Reads every run under the folders (a sweep's runs/*/, or run folders themselves), groups them by
 scene and by every override but numerics.h_contact_line (the size in the strip along the
 surface; h_interface where not set), and prints one Markdown table per group, finest last:
-the velocity over the window (the least-squares slope of x_c(t); ± half the difference of the
-window's two halves' slopes), u_y(L), u_y(R), the ridge tips' largest fiber strain H − 1 and
+the velocity over the window (x_c's change over it, x_c interpolated linearly between the steps;
+± half the difference of the window's two halves' velocities), u_y(L), u_y(R), the ridge tips' largest fiber strain H − 1 and
 |∇u| (means over the window), v / (u_y(L) − u_y(R)), dofs, steps, Newton iterations and wall.
 With three sizes in a constant ratio, the observed order of v and its Richardson value.
 """
@@ -38,9 +38,9 @@ def run_folders(paths: list[Path]) -> list[RunData]:
     return [RunData(f) for f in found]
 
 
-def slope(t, x, lo, hi) -> float:
-    sel = (t >= lo - 1e-12) & (t <= hi + 1e-12)
-    return float(np.polyfit(t[sel], x[sel], 1)[0]) if sel.sum() >= 3 else math.nan
+def secant(t, x, lo, hi) -> float:
+    """(x(hi) − x(lo)) / (hi − lo), x interpolated linearly between the steps."""
+    return float((np.interp(hi, t, x) - np.interp(lo, t, x)) / (hi - lo))
 
 
 def measure(run: RunData, window: tuple[float, float]) -> dict:
@@ -53,8 +53,8 @@ def measure(run: RunData, window: tuple[float, float]) -> dict:
     if row["t_reached_s"] < hi * (1 - 1e-9):
         return row
     t, x, mid = s["t_s"], s["x_c_um"], (lo + hi) / 2
-    halves = slope(t, x, lo, mid), slope(t, x, mid, hi)
-    row.update(v_um_per_s=slope(t, x, lo, hi), v_error=abs(halves[1] - halves[0]) / 2)
+    halves = secant(t, x, lo, mid), secant(t, x, mid, hi)
+    row.update(v_um_per_s=secant(t, x, lo, hi), v_error=abs(halves[1] - halves[0]) / 2)
     sel = (t >= lo) & (t <= hi)
     row.update({q: float(np.nanmean(s[q][sel])) if q in s else math.nan for q in QUANTITIES})
     difference = row["uy_L_um"] - row["uy_R_um"]

@@ -274,12 +274,13 @@ def _contact_line_study(out, stdout):
     import sys
     import numpy as np
     # the stored side-wall run (rigid wall, medium mesh h = eps/3, 0.1 s): one row, its velocity
-    # the least-squares slope of x_c over 0.05-0.1 s recomputed here
+    # x_c's change over 0.05-0.1 s, x_c linear between the steps, recomputed here
     (row,) = rows(out / "study.csv")
     series = rows(Path(__file__).parent / "data" / "runs" / "side_wall" / "timeseries.csv")
     t, x = (np.array([r[k] for r in series]) for k in ("t_s", "x_c_um"))
-    window = (t >= 0.05 - 1e-12) & (t <= 0.1 + 1e-12)
-    assert row["v_um_per_s"] == pytest.approx(np.polyfit(t[window], x[window], 1)[0], rel=1e-12)
+    at = lambda s: np.interp(s, t, x)  # noqa: E731
+    assert row["v_um_per_s"] == pytest.approx((at(0.1) - at(0.05)) / 0.05, rel=1e-9)
+    assert row["v_error"] == pytest.approx(abs(at(0.1) - 2 * at(0.075) + at(0.05)) / 0.05, rel=1e-9)
     assert row["h_cl_um"] == pytest.approx(40 / 3) and row["eps_over_h"] == pytest.approx(3)
     assert 0 < row["v_error"] < abs(row["v_um_per_s"]) and row["steps"] == len(series)
     # the observed order and Richardson value of v = 100 - 50 (h/eps)^2 at eps/h = 3, 4, 16/3
