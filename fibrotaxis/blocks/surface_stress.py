@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import math
 
+import ufl
+
 from fibrotaxis.forms import wetting
 from fibrotaxis.forms.kinematics import deformation_gradient
 from fibrotaxis.blocks.keys import FLOAT, REQUIRED, Key, non_negative
@@ -29,6 +31,8 @@ def wetted_energy(s: dict) -> str | None:
     short waves then grow without bound)."""
     gamma_sv, gamma = s["surface_stress"]["gamma_sv"], s["fluid"]["gamma"]
     theta = s["wetting"]["theta_deg"]
+    if not s["surface_stress"]["wetted"]:
+        return None
     gamma_sl = gamma_sv - gamma * math.cos(math.radians(theta))
     if gamma_sl < 0:
         return (f"'surface_stress.gamma_sv' = {gamma_sv:g} N/m: the wetted surface's energy "
@@ -39,8 +43,12 @@ def wetted_energy(s: dict) -> str | None:
 
 
 def surface_energy(ctx, c):
-    """γ_s(c) in units γ."""
+    """γ_s(c) in units γ; with `wetted = false` the dry γ_SV alone, a uniform surface tension
+    of the solid that rounds the ridge's tip (elastocapillary length γ_SV/E) and leaves the
+    wetted surface's stretching unbalanced, as the paper's model does."""
     k = ctx.k.wetting
+    if not ctx.scene["surface_stress"]["wetted"]:
+        return ufl.as_ufl(k.dry_energy)
     return wetting.solid_surface_energy(c, k.cos_theta, k.dry_energy)
 
 
@@ -61,6 +69,10 @@ BLOCK = Block(
         "gamma_sv": Key(FLOAT, REQUIRED, non_negative,
                         "surface energy of the dry solid gamma_SV [N/m]; under the liquid it is "
                         "gamma_SV - gamma cos(theta), which must not be negative"),
+        "wetted": Key(bool, True, None,
+                      "the stress of the wetted surface gamma_SV + gamma_w(c) (closes the energy "
+                      "law), or false: gamma_SV everywhere (a uniform surface tension of the "
+                      "solid that rounds the ridge tip)"),
     }},
     rules=(wetted_energy,),
     term=term,
