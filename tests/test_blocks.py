@@ -139,12 +139,14 @@ def test_the_phase_fields_numbers():
 
 def test_the_wetted_surface_energy_is_not_negative():
     """gamma_SV - gamma cos(theta) >= 0: at theta = 60 deg gamma_sv >= gamma/2 (0.023 N/m)."""
-    def table(gamma_sv, theta):
-        return _wetting(theta, surface_stress={"gamma_sv": gamma_sv})
+    def table(gamma_sv, theta, wetted=True):
+        return _wetting(theta, surface_stress={"gamma_sv": gamma_sv, "wetted": wetted})
     assert surface_stress.wetted_energy(table(0.024, 60.0)) is None
     message = surface_stress.wetted_energy(table(0.01, 60.0))
     assert "'surface_stress.gamma_sv' = 0.01 N/m" in message and ">= 0.023 N/m" in message
     assert surface_stress.wetted_energy(table(0.0, 120.0)) is None
+    # without the wetted part the stress is gamma_SV >= 0 everywhere, whatever theta
+    assert surface_stress.wetted_energy(table(0.01, 60.0, wetted=False)) is None
 
 
 def test_the_built_in_scenes_pass_every_rule_of_their_blocks():
