@@ -193,7 +193,8 @@ def cmd_run(args) -> int:
     _claim_folder(out, args.overwrite)
     output.say(f"scene {scene.name}: physics {', '.join(scene.physics)}\n"
                + dimensionless(scene).describe())
-    for warning in (contact_line_warning(scene), stiff_fiber_warning(scene),
+    unresolved = scene["scene"]["unresolved"] and f"note: {scene['scene']['unresolved']}"
+    for warning in (unresolved, contact_line_warning(scene), stiff_fiber_warning(scene),
                     dissolution.warning(scene)):
         if warning:
             output.say(warning)

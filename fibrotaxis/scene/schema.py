@@ -56,6 +56,8 @@ _CONDITIONAL = {
 _SCENE = {
     "name": Key(str, "", None, "short name"),
     "description": Key(str, "", None, "what the scene shows"),
+    "unresolved": Key(str, "", None, "what its default mesh leaves unresolved, measured, said "
+                      "before any compute and beside its figure's claims (empty: resolved)"),
 }
 
 _CORE: dict[str, dict[str, Key]] = {

@@ -200,6 +200,9 @@ def compare(title: str, lines: list[tuple], out: Path | None = None, run=None,
     for r in rows:
         ours = f"{r['ours']} ± {r['error']}" if r["error"] else r["ours"]
         say(f"  {r['quantity']:<{width}}  {ours:>14}  {verdict[r['agrees']]:7}  {r['paper']}")
+    unresolved = run.scene["scene"].get("unresolved") if run is not None else None
+    if unresolved:
+        say(f"  note: {unresolved}")
     if out is not None:
         setting = dict(setting or {})
         if run is not None:
@@ -207,7 +210,7 @@ def compare(title: str, lines: list[tuple], out: Path | None = None, run=None,
             setting = {"eps_um": num["eps"] * 1e6, "resolution": num["resolution"],
                        "follow_interface": num.get("follow_interface", False),
                        "t_end_s": run.summary["t_end_s"], "dofs": run.summary["dofs"],
-                       "status": run.status}
+                       "status": run.status, **({"note": unresolved} if unresolved else {})}
         Path(out).mkdir(parents=True, exist_ok=True)
         (Path(out) / "claims.json").write_text(json.dumps(
             {"title": title, "setting": setting, "command": command or _command_line(),

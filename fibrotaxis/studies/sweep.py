@@ -162,8 +162,15 @@ class Plan:
                       *sets, "--out", str(self.folder(name)), *limits]
 
 
+#: [scene] keys of prose added since sweeps were run: a run whose scene differs in them alone
+#: is the same run (the description, older, stays in what triggers a rerun, as it always was)
+PROSE = ("unresolved",)
+
+
 def _results_text(scene: dict) -> str:
-    return tomli_w.dumps({k: v for k, v in scene.items() if k != "outputs"})
+    kept = {k: v for k, v in scene.items() if k != "outputs"}
+    kept["scene"] = {k: v for k, v in kept["scene"].items() if k not in PROSE}
+    return tomli_w.dumps(kept)
 
 
 def holds_scene(folder: Path, scene) -> bool:
