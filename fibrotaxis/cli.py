@@ -31,10 +31,13 @@ from fibrotaxis.scene import RESOLUTIONS, SceneError, builtin_names, load
 #: (measured: docs/studies/convergence.md#convergence-in-ε; the coarse preset eps/2 pins, eps/3
 #: moves)
 PINNING_POINTS_PER_EPS = 3.0
-#: the velocity of a droplet on a soft layer converges in h where h <= eps / this and h <= the
-#: Cahn-Hilliard diffusion length sqrt(M eta1) times DIFFUSION_LENGTHS_PER_H (Fig. 3: -0.7 % at
-#: eps = 20 um, h = eps/4.5 = 0.83 of it; -1.5 % at 40 um, eps/6 = 1.26 of it; -14 % at eps/4.5 =
-#: 1.68 of it; -32 % at 20 um, eps/3; docs/studies/convergence.md#convergence-in-h)
+#: the velocity of a slow droplet on a soft layer (Fig. 3, ~70 um/s) converges in h at the contact
+#: lines where h <= eps / this and h <= the Cahn-Hilliard diffusion length sqrt(M eta1) times
+#: DIFFUSION_LENGTHS_PER_H (-0.7 % at eps = 20 um, h = eps/4.5 = 0.83 of it; -1.5 % at 40 um,
+#: eps/6 = 1.26 of it; -14 % at eps/4.5 = 1.68 of it; -32 % at 20 um, eps/3;
+#: docs/studies/convergence.md#convergence-in-h). A fast one is not converged there: Fig. 6B's
+#: (300-500 um/s) rises by 30 % from eps/4.5 to eps/8 (docs/studies/contact-lines.md), which its
+#: scenes say up front ([scene] unresolved).
 CONVERGED_POINTS_PER_EPS = RESOLUTIONS["fine"]
 DIFFUSION_LENGTHS_PER_H = 1.3
 #: k1/E above which the sharp fiber switch stalls Newton: Fig. 3's set-up ran at k1/E = 100
@@ -144,16 +147,16 @@ def contact_line_warning(scene) -> str | None:
     than its contact lines need: to move at all (they pin), and for a converged velocity."""
     if not (scene.uses("solid") and scene.uses("wetting")):
         return None
-    eps, h, good = scene["numerics"]["eps"], scene.mesh_sizes()["h_interface"], converged_h(scene)
+    eps, h, good = scene["numerics"]["eps"], scene.mesh_sizes()["h_contact_line"], converged_h(scene)
     if h <= good * (1 + 1e-12):
         return None
-    fix = f"set numerics.h_interface = {good:.3g} (and numerics.follow_interface = true)"
+    fix = f"set numerics.h_contact_line = {good:.3g} (with a droplet.path to cover)"
     if h > eps / PINNING_POINTS_PER_EPS * (1 + 1e-12):
-        return (f"warning: h = eps/{eps / h:.3g} at the interfaces: on a deformable wall the "
+        return (f"warning: h = eps/{eps / h:.3g} at the contact lines: on a deformable wall the "
                 f"contact lines pin on meshes coarser than eps/{PINNING_POINTS_PER_EPS:g}, and "
                 f"the droplet's velocity is wrong; {fix}")
-    return (f"warning: h = {h * 1e6:.3g} um = eps/{eps / h:.3g} at the interfaces: the contact "
-            f"lines move, but the droplet's velocity converges only for h <= eps/"
+    return (f"warning: h = {h * 1e6:.3g} um = eps/{eps / h:.3g} at the contact lines: they "
+            f"move, but the droplet's velocity converges only for h <= eps/"
             f"{CONVERGED_POINTS_PER_EPS:g} and <= {DIFFUSION_LENGTHS_PER_H:g} sqrt(M eta1), here "
             f"{good * 1e6:.3g} um (Fig. 3: -32 % at eps/3, eps = 20 um; -14 % at eps/4.5, "
             f"eps = 40 um); {fix}")

@@ -253,6 +253,9 @@ def _fig6b(out, stdout):
     got = claims(out, "fig6b (2 of 2 runs completed)")
     rise = number(got["v from k1 = 1 to 6 kPa [%]"]["ours"])
     assert rise == pytest.approx(100 * (high["v_um_per_s"] / low["v_um_per_s"] - 1), abs=0.1)
+    # the scene's unresolved note, beside the claims and in their setting
+    assert "note: the velocity is not converged in h at the contact lines" in stdout
+    assert "not converged" in json.loads((out / "claims.json").read_text())["setting"]["note"]
 
 
 @check("fig6c.py")

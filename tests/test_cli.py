@@ -92,19 +92,23 @@ def test_a_run_on_a_mesh_where_the_contact_lines_pin_says_so_up_front():
     assert "converges only for h <= eps/4.5 and <= 1.3 sqrt(M eta1), here 6.91 um" in \
         at(**eps40, **{"numerics.resolution": "fine"})                          # 8.9 um
     assert at(**eps40, **{"numerics.resolution": "finest"}) is None             # 6.7 um
+    # the bound is on the contact lines: their strip fine enough, the rest at eps/4.5
+    assert at(**eps40, **{"numerics.resolution": "fine", "numerics.h_contact_line": 6.9e-6}) is None
     assert cli.contact_line_warning(scene.load("rigid_droplet")) is None            # rigid wall
 
 
 @pytest.mark.parametrize("name", ["fig3", "fig4_durotaxis", "fig5", "fig6a", "fig6b", "fig6c"])
-def test_a_figure_scene_run_with_no_flags_resolves_its_contact_lines(name):
-    """`fibrotaxis run fig3` as it stands: the fine preset at the paper's eps, where the
+def test_a_figure_scene_run_with_no_flags_resolves_its_contact_lines_or_says_not(name):
+    """`fibrotaxis run fig3` as it stands: the fine preset at the paper's eps, where Fig. 3's
     velocity converges (no warning). The fine band follows the droplet in Figs. 3-5 and covers
     its path in Fig. 6 (6A's centre start needs the mirrored mesh; 6B and 6C ran on the path
-    band, docs/studies/figure-runs.md), as the figure scripts run them."""
+    band, docs/studies/figure-runs.md), as the figure scripts run them. Fig. 6's velocities
+    are not converged there, and its scenes say so before any compute."""
     from fibrotaxis import cli
     s = scene.load(name)
     assert s["numerics"]["resolution"] == "fine" and cli.contact_line_warning(s) is None
     assert s["numerics"]["follow_interface"] == (name in ("fig3", "fig4_durotaxis", "fig5"))
+    assert ("not converged" in s["scene"]["unresolved"]) == name.startswith("fig6")
 
 
 def test_fibers_too_stiff_for_the_sharp_switch_are_said_up_front():

@@ -89,13 +89,13 @@ def _layer_spec(scene, s: float) -> LayerSpec:
 def _contact_line_strip(scene, s: float, box, t: float, band: float):
     """The strip along the solid surface, `band` to either side, refined to
     numerics.h_contact_line where the contact lines and the ridge tips go: over the droplet's
-    path, or its initial base (follow_interface, or no path), widened by the band; in 3D over
-    the droplet's z extent."""
+    path (kept through the remeshes that follow the interface), or its initial base without a
+    path, widened by the band; in 3D over the droplet's z extent."""
     h_cl = scene["numerics"]["h_contact_line"]
     if h_cl is None:
         return ()
     d = scene["droplet"]
-    if d["path"] and not scene["numerics"]["follow_interface"]:
+    if d["path"]:
         a, b = (x * s for x in d["path"])
     else:
         a, b, _ = cap_extent(d["R"] * s, d["theta0_deg"], d["x0"] * s, t)

@@ -126,7 +126,8 @@ _CORE: dict[str, dict[str, Key]] = {
                            "turek_hron: at the cylinder and flag, flag thickness / factor)"),
         "h_contact_line": Key(FLOAT, None, positive,
                               "mesh size in a strip along the solid surface over the droplet's "
-                              "path [m], BAND_IN_EPS eps to either side: the contact lines and "
+                              "path (also when following the interface; without a path, its "
+                              "initial base) [m], 1.5 eps to either side: the contact lines and "
                               "the ridge tips (default: h_interface; must not exceed it)"),
         "h_far": Key(FLOAT, None, positive, "mesh size far from the interfaces [m] "
                      "(default: far_size_ratio h_interface, at most the largest box side / 8)"),
