@@ -70,8 +70,9 @@ def group_key(run: RunData) -> tuple:
     """The scene and its swept values but the contact lines' size."""
     sc = run.scene
     fibers = sc.get("fibers", {})
-    return (sc["scene"]["name"], fibers.get("k1"), fibers.get("energy", "printed"),
-            sc.get("solid", {}).get("E"), sc.get("wetting", {}).get("theta_deg"),
+    solid = sc.get("solid", {})
+    return (sc["scene"]["name"], fibers.get("k1"), fibers.get("energy", "printed"), solid.get("E"),
+            solid.get("material", "neo_hookean"), sc.get("wetting", {}).get("theta_deg"),
             fibers.get("beta_deg"), sc["numerics"]["eps"])
 
 
@@ -114,12 +115,13 @@ def main(argv=None) -> int:
     every = []
     for key, rows in sorted(groups.items(), key=lambda kv: str(kv[0])):
         rows.sort(key=lambda r: r["eps_over_h"])
-        name, k1, energy, E, theta, beta, eps = key
-        print(f"\n{name}: k1 = {k1} Pa ({energy}), E = {E} Pa, theta = {theta}, beta = {beta}, "
-              f"eps = {eps * 1e6:g} um; window {args.window[0]:g}-{args.window[1]:g} s\n")
+        name, k1, energy, E, material, theta, beta, eps = key
+        print(f"\n{name}: k1 = {k1} Pa ({energy}), E = {E} Pa ({material}), theta = {theta}, "
+              f"beta = {beta}, eps = {eps * 1e6:g} um; window {args.window[0]:g}-{args.window[1]:g} s\n")
         print(table(rows))
         print(f"\n{richardson(rows)}")
-        every += [dict(zip(("scene", "k1", "energy", "E", "theta_deg", "beta_deg", "eps"), key), **r)
+        every += [dict(zip(("scene", "k1", "energy", "E", "material", "theta_deg", "beta_deg",
+                            "eps"), key), **r)
                   for r in rows]
     if args.out and every:
         args.out.parent.mkdir(parents=True, exist_ok=True)
