@@ -9,7 +9,8 @@ Reads every run under the folders (a sweep's runs/*/, or run folders themselves)
 scene and by every override but numerics.h_contact_line (the size in the strip along the
 surface; h_interface where not set), and prints one Markdown table per group, finest last:
 the velocity over the window (x_c's change over it, x_c interpolated linearly between the steps;
-± half the difference of the window's two halves' velocities), u_y(L), u_y(R), the ridge tips' largest fiber strain H − 1 and
+± half the difference of the window's two halves' velocities), u_y(L), u_y(R), the ridge
+tips' largest fiber strain H − 1 and
 |∇u| (means over the window), v / (u_y(L) − u_y(R)), dofs, steps, Newton iterations and wall.
 With three sizes in a constant ratio, the observed order of v and its Richardson value.
 """
@@ -47,9 +48,10 @@ def measure(run: RunData, window: tuple[float, float]) -> dict:
     """One run's numbers over the window (NaN where it does not reach the window's end)."""
     s, (lo, hi) = run.series(), window
     num = run.scene["numerics"]
-    h = num.get("h_contact_line") or num.get("h_interface") or num["eps"] / RESOLUTIONS[num["resolution"]]
+    h = num.get("h_contact_line") or num.get("h_interface") \
+        or num["eps"] / RESOLUTIONS[num["resolution"]]
     row = {"h_cl_um": h * 1e6, "eps_over_h": num["eps"] / h, "status": run.status,
-           "t_reached_s": float(s["t_s"][-1]) if s.get("t_s") is not None and len(s["t_s"]) else 0.0}
+           "t_reached_s": float(s["t_s"][-1]) if len(s.get("t_s", ())) else 0.0}
     if row["t_reached_s"] < hi * (1 - 1e-9):
         return row
     t, x, mid = s["t_s"], s["x_c_um"], (lo + hi) / 2
@@ -104,7 +106,8 @@ def table(rows: list[dict]) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("folders", nargs="+", type=Path)
     ap.add_argument("--window", nargs=2, type=float, default=(0.05, 0.1), metavar=("FROM", "TO"))
     ap.add_argument("--out", type=Path, help="write every run's row to this CSV")
@@ -117,7 +120,8 @@ def main(argv=None) -> int:
         rows.sort(key=lambda r: r["eps_over_h"])
         name, k1, energy, E, material, theta, beta, eps = key
         print(f"\n{name}: k1 = {k1} Pa ({energy}), E = {E} Pa ({material}), theta = {theta}, "
-              f"beta = {beta}, eps = {eps * 1e6:g} um; window {args.window[0]:g}-{args.window[1]:g} s\n")
+              f"beta = {beta}, eps = {eps * 1e6:g} um; "
+              f"window {args.window[0]:g}-{args.window[1]:g} s\n")
         print(table(rows))
         print(f"\n{richardson(rows)}")
         every += [dict(zip(("scene", "k1", "energy", "E", "material", "theta_deg", "beta_deg",

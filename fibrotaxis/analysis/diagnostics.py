@@ -62,11 +62,11 @@ def solid_health(u, material) -> SolidHealth:
 
 
 class RidgeTips:
-    """The solid at the ridge tips: the largest fiber strain H − 1 (over the families; 0 without
-    fibers) and the largest |∇u| in the solid (its cells `solid_cells`) within a radius of given
-    surface points (reference coordinates), at the nodes of the DG space in which both are exact for the displacement's
-    degree k (degree 2 (k − 1)). The expressions are compiled once, on the displacement's space
-    `V_u`."""
+    """The solid at the ridge tips: the largest fiber strain H − 1 (over the families; 0
+    without fibers) and the largest |∇u| in the solid (its cells `solid_cells`) within a radius
+    of given surface points (reference coordinates), at the nodes of the DG space in which
+    both are exact for the displacement's degree k (degree 2 (k − 1)). The expressions are
+    compiled once, on the displacement's space `V_u`."""
 
     def __init__(self, V_u, material, solid_cells, y_surface: float):
         mesh = V_u.mesh
@@ -104,7 +104,8 @@ class RidgeTips:
 
         out = []
         for x in xs:
-            near = self.solid & (np.hypot(self.x[:, 0] - x, self.x[:, 1] - self.y_surface) <= radius)
+            near = self.solid & (np.hypot(self.x[:, 0] - x, self.x[:, 1] - self.y_surface)
+                                 <= radius)
             out.append((largest("strain", near), largest("grad", near)))
         return out
 
