@@ -90,6 +90,8 @@ def richardson(rows: list[dict]) -> str:
         return (f"no observed order (size ratios {r1:.3g}, {r2:.3g}; changes {d1:+.3g}, "
                 f"{d2:+.3g} um/s)")
     p = math.log(d1 / d2) / math.log(r2)
+    if p <= 0:
+        return f"no observed order: the changes grow as h falls ({d1:+.3g}, then {d2:+.3g} um/s)"
     return (f"observed order {p:.2f}; Richardson v = {c['v_um_per_s'] + d2 / (r2**p - 1):.4g} um/s "
             f"(finest {c['v_um_per_s']:.4g})")
 

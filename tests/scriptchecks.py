@@ -292,3 +292,5 @@ def _contact_line_study(out, stdout):
     sizes = [{"eps_over_h": n, "v_um_per_s": 100 - 50 / n**2} for n in (3, 4, 16 / 3)]
     assert "observed order 2.00; Richardson v = 100 um/s" in richardson(sizes)
     assert "no observed order" in richardson(sizes[:2] + [{"eps_over_h": 6, "v_um_per_s": 0.0}])
+    growing = [{"eps_over_h": n, "v_um_per_s": v} for n, v in ((4.5, 270), (6, 285), (8, 359))]
+    assert "no observed order: the changes grow" in richardson(growing)
