@@ -31,8 +31,8 @@ import ufl
 
 from fibrotaxis.forms.kinematics import deformation_gradient, right_cauchy_green
 
-__all__ = ["NeoHookean", "PlaneStrainNeoHookean", "SaintVenantKirchhoff", "FiberFamily", "FiberReinforced", "first_piola",
-           "stress_tangent", "solid_momentum", "EXP_MAX", "bulk_shear_from_E_nu"]
+__all__ = ["NeoHookean", "PlaneStrainNeoHookean", "SaintVenantKirchhoff", "FiberFamily",
+           "FiberReinforced", "first_piola", "stress_tangent", "solid_momentum", "EXP_MAX", "bulk_shear_from_E_nu"]
 
 #: exponents k₂⟨H−1⟩² beyond this are continued by a quadratic Taylor expansion of exp, so the
 #: residual stays finite (e^200 ≈ 7e86: any such state is far outside the model's validity and
@@ -52,12 +52,16 @@ class NeoHookean:
     mu: Any
 
     def strain_energy(self, F):
+        return self.volumetric(ufl.det(F)) + self.isochoric(F)
+
+    def volumetric(self, J):
+        """W_vol = κ/2 (½ (J² − 1) − ln J)."""
+        return self.kappa / 2 * ((J**2 - 1) / 2 - ufl.ln(J))
+
+    def isochoric(self, F):
+        """W_iso = μ/2 (J^(−2/d) tr C − d)."""
         d = F.ufl_shape[0]
-        J = ufl.det(F)
-        C = right_cauchy_green(F)
-        W_vol = self.kappa / 2 * ((J**2 - 1) / 2 - ufl.ln(J))     # volumetric
-        W_iso = self.mu / 2 * (J ** (-2 / d) * ufl.tr(C) - d)      # isochoric
-        return W_vol + W_iso
+        return self.mu / 2 * (ufl.det(F) ** (-2 / d) * ufl.tr(right_cauchy_green(F)) - d)
 
 
 @dataclass(frozen=True)
@@ -66,13 +70,10 @@ class PlaneStrainNeoHookean(NeoHookean):
     alternative to the paper's d = 2 split: W_vol as above, W_iso = μ/2 (J^(−2/3) (tr C + 1) − 3).
     At small strain σ = λ tr ε I + 2μ ε with the 3D λ = κ − 2μ/3."""
 
-    def strain_energy(self, F):
+    def isochoric(self, F):
         if F.ufl_shape[0] != 2:
             raise ValueError("plane strain is a 2D law")
-        J = ufl.det(F)
-        W_vol = self.kappa / 2 * ((J**2 - 1) / 2 - ufl.ln(J))
-        W_iso = self.mu / 2 * (J ** (-2 / 3) * (ufl.tr(right_cauchy_green(F)) + 1) - 3)
-        return W_vol + W_iso
+        return self.mu / 2 * (ufl.det(F) ** (-2 / 3) * (ufl.tr(right_cauchy_green(F)) + 1) - 3)
 
 
 @dataclass(frozen=True)

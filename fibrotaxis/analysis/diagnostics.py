@@ -15,8 +15,8 @@ from fibrotaxis.forms.kinematics import deformation_gradient
 from fibrotaxis.forms.solid import EXP_MAX
 from fibrotaxis.time.guards import J_MIN
 
-__all__ = ["SolidHealth", "solid_health", "RidgeTips", "SolidBreakdown", "J_MIN", "level_set_points", "on_plane",
-           "fit_circle", "contact_angle", "crossings_along", "surface_profile", "apparent_angles"]
+__all__ = ["SolidHealth", "solid_health", "RidgeTips", "SolidBreakdown", "J_MIN",
+           "level_set_points", "on_plane", "fit_circle", "contact_angle", "crossings_along", "surface_profile", "apparent_angles"]
 
 
 
@@ -84,9 +84,9 @@ class RidgeTips:
         self.values = {k: fem.Function(V) for k in exprs}
         self.n = V.dofmap.index_map.size_local
         self.x = V.tabulate_dof_coordinates()[:self.n]
+        cells = mesh.topology.index_map(mesh.topology.dim)
+        dofs = compat.cell_dofs(V, cells.size_local + cells.num_ghosts)[solid_cells].ravel()
         self.solid = np.zeros(self.n, dtype=bool)
-        dofs = np.concatenate([V.dofmap.cell_dofs(c) for c in solid_cells]) if len(solid_cells) \
-            else np.zeros(0, dtype=np.int32)
         self.solid[dofs[dofs < self.n]] = True
         self.y_surface, self.comm = y_surface, mesh.comm
 

@@ -32,8 +32,9 @@ ENERGY_FACTOR = {"printed": 1.0, "hgo": 0.5}
 
 @dataclass(frozen=True)
 class FiberParams:
-    """One fiber family: k₁* in the stress unit (the printed form's: HGO's k₁/2), k₂, the unit direction d in the reference
-    configuration, the tension switch's width, and its Υ (None without a surface tension)."""
+    """One fiber family: k₁* in the stress unit (the printed form's: HGO's k₁/2), k₂, the unit
+    direction d in the reference configuration, the tension switch's width, and its Υ (None
+    without a surface tension)."""
 
     k1: float
     k2: float

@@ -18,9 +18,10 @@ __all__ = ["DropletRecorder", "ChannelRecorder", "DROPLET_COLUMNS", "CHANNEL_COL
            "mean_velocity", "recorder_for"]
 
 #: the columns of a droplet scene's timeseries.csv (docs/outputs.md)
+#: the ridge tips' columns of a droplet scene (DropletRecorder.tip_columns)
+TIP_COLUMNS = ("fiber_strain_L", "fiber_strain_R", "grad_u_L", "grad_u_R")
 DROPLET_COLUMNS = ["t_s", "x_c_um", "v_um_per_s", "alpha_L_deg", "alpha_R_deg", "uy_L_um",
-                   "uy_R_um", "fiber_strain_L", "fiber_strain_R", "grad_u_L", "grad_u_R",
-                   "liquid_volume_rel", "energy", "dissipation_per_s",
+                   "uy_R_um", *TIP_COLUMNS, "liquid_volume_rel", "energy", "dissipation_per_s",
                    "wall_source_per_s", "dt_s", "newton_its", "wall_s", "err_est", "rejected",
                    "newton_its_rejected"]
 #: the columns of the Turek–Hron channel's timeseries.csv
@@ -220,10 +221,10 @@ class DropletRecorder(_Recorder):
         """The largest fiber strain H − 1 and |∇u| in the solid within ε of each contact line
         (2D; NaN without contact lines or a solid)."""
         if self.tips is None or not found:
-            return dict.fromkeys(("fiber_strain_L", "fiber_strain_R", "grad_u_L", "grad_u_R"), NAN)
-        (hL, gL), (hR, gR) = self.tips(self.problem.field("u"), (self.contact_x[0], self.contact_x[-1]),
-                                       self.d.Cn)
-        return {"fiber_strain_L": hL, "fiber_strain_R": hR, "grad_u_L": gL, "grad_u_R": gR}
+            return dict.fromkeys(TIP_COLUMNS, NAN)
+        ends = (self.contact_x[0], self.contact_x[-1])
+        (hL, gL), (hR, gR) = self.tips(self.problem.field("u"), ends, self.d.Cn)
+        return dict(zip(TIP_COLUMNS, (hL, hR, gL, gR)))
 
     def _energy_law(self, t, energy):
         rates = O.energy_rates(self.problem)

@@ -122,7 +122,8 @@ def contact_line_size(s: dict) -> None:
     h_cl, h = s["numerics"]["h_contact_line"], mesh_sizes(s)["h_interface"]
     if h_cl is None:
         return
-    if s["geometry"]["kind"] != "layer" or "droplet" not in s or "solid" not in s["scene"]["physics"]:
+    on_layer = s["geometry"]["kind"] == "layer" and "droplet" in s
+    if not (on_layer and "solid" in s["scene"]["physics"]):
         fail("'numerics.h_contact_line' refines a droplet's contact lines on a solid layer: "
              "this scene has none")
     if h_cl > h * (1 + 1e-12):
