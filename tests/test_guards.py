@@ -63,13 +63,16 @@ def test_a_turned_over_cell_is_named_with_where(fig3):
 
 def test_a_run_stops_where_a_guard_rejects_and_keeps_the_last_good_state(tmp_path, monkeypatch):
     """Every attempt after the third step rejected (a stand-in guard): the run stops at
-    dt_min naming the guard's reason; three rows, a summary with that status and a checkpoint of
+    dt_min naming the guard's reason, and counts the attempts by it; three rows, a summary with that status and a checkpoint of
     step 3 remain, with finite numbers."""
     def rejecting(self):    # the ramp's steps end at 50, 150, 350 us
         return "a test guard" if self.problem.ga.t > 0.3e-3 / self.problem.dimless.time else None
     monkeypatch.setattr(StateGuard, "__call__", rejecting)
     summary = run_scene(scene.load("fig3", CHEAP), tmp_path, t_end_s=0.02, progress=False)
     assert summary["status"].startswith("stopped at") and "a test guard" in summary["status"]
+    # every redone attempt is counted, the failing step's too (its step never accepted)
+    assert list(summary["rejections_by_reason"]) == ["a test guard"]
+    assert summary["rejections_by_reason"]["a test guard"] > summary["rejected_steps"]
     with open(tmp_path / "timeseries.csv") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == summary["steps"] == 3

@@ -49,6 +49,19 @@ def test_a_row_adds_the_step_and_the_state_goes_on_where_it_was():
     assert again.wall() >= state["wall_elapsed"] and again.steps == 1
 
 
+def test_attempts_redone_are_counted_by_the_kind_of_their_reason():
+    r = record.ChannelRecorder(_problem_face("turek_hron"))
+    for why in ("error estimate 1.3 x tol", "error estimate 2.5e-01 x tol", "DIVERGED_MAX_IT",
+                "a fluid cell turned over: det F = -0.02 <= 0.001 at (802.1, 400.3) um"):
+        r.redone(why)
+    assert r.rejections_by_reason == {
+        "error estimate # x tol": 2, "DIVERGED_MAX_IT": 1,
+        "a fluid cell turned over: det F = # <= # at (#, #) um": 1}
+    again = record.ChannelRecorder(_problem_face("turek_hron"))
+    again.set_state(r.state())       # a restart goes on counting
+    assert again.rejections_by_reason == r.rejections_by_reason
+
+
 def test_the_time_error_block_says_how_the_steps_were_chosen():
     r = record.ChannelRecorder(_problem_face())
     r.time_errors = [0.5, math.nan, 0.25]

@@ -195,7 +195,8 @@ class _Run:
         try:
             self._check_end(refresh=True)   # a restart of a run that ended at the wall
             march(problem.ga, self.solver, t_end, self.policy, on_step,
-                  lambda t: self.problem.set_time(t), self.dt_next, lambda: self.guard())
+                  lambda t: self.problem.set_time(t), self.dt_next, lambda: self.guard(),
+                  self.recorder.redone)
         except (StepFailure, WallLimit, ReachedWall):
             self.write_checkpoint(unless_written=True)      # the last good state
             raise
@@ -275,6 +276,7 @@ def _execute(run, out: Path, progress: bool) -> dict:
     summary = {
         "steps": recorder.steps,
         "rejected_steps": recorder.rejected,
+        "rejections_by_reason": recorder.rejections_by_reason,
         "newton_iterations": recorder.newton_iterations,
         "newton_iterations_rejected": recorder.newton_iterations_rejected,
         "wall_s": recorder.wall(),

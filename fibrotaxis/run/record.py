@@ -4,6 +4,7 @@ by the column names); at the end, a summary. They measure; `fibrotaxis.run.outpu
 from __future__ import annotations
 
 import copy
+import re
 import time
 
 import numpy as np
@@ -47,6 +48,8 @@ class _Recorder:
         #: Newton iterations of the attempts redone (the cost the accepted ones do not show)
         self.newton_iterations_rejected = 0
         self.time_errors = []        # accepted steps' err (relative to the tolerance)
+        #: attempts redone, by reason (its numbers as #): what cut the steps
+        self.rejections_by_reason: dict[str, int] = {}
 
     #: attributes that hold the problem or its mesh: rebuilt, not part of the state
     _BOUND = ("problem", "d", "surface_c", "surface_u", "P1v", "tips")
@@ -68,6 +71,11 @@ class _Recorder:
     def wall(self) -> float:
         """Wall time since the run started (restarts: the segments' sum) [s]."""
         return time.perf_counter() - self.t0_wall
+
+    def redone(self, why: str) -> None:
+        """Count an attempt redone (`stepping.march`'s on_reject) under its reason's kind."""
+        kind = re.sub(r"[-+]?\d+(\.\d*)?(e[-+]?\d+)?", "#", why)
+        self.rejections_by_reason[kind] = self.rejections_by_reason.get(kind, 0) + 1
 
     def _append(self, row: dict, result, step) -> dict:
         row.update(dt_s=step.dt * self.d.time, newton_its=result.iterations,

@@ -57,8 +57,9 @@ def parser(figure: str, doc: str, follow: bool = True) -> argparse.ArgumentParse
     droplet (scenes on a symmetric mesh cannot)."""
     p = Parser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--resolution", default="fine", choices=list(RESOLUTIONS),
-                   help="mesh preset (default fine: h = eps/4.5, where the velocity converges "
-                        "at the paper's eps; docs/studies/convergence.md)")
+                   help="mesh preset (default fine: h = eps/4.5, where Fig. 3's velocity "
+                        "converges at the paper's eps; Fig. 6's does not: "
+                        "docs/studies/contact-lines.md)")
     p.add_argument("--eps", type=positive("m"), help="interface width [m] (default: the paper's)")
     p.add_argument("--t-end", type=positive("s"), help="end time [s] (default: the paper's)")
     p.add_argument("--out", type=Path, help=f"output folder (default results/{figure})")

@@ -199,14 +199,15 @@ def step(ga, solver):
 
 
 def march(ga, solver, t_end: float, policy, on_step=None, set_time=None,
-          dt_next: float | None = None, guard=None) -> MarchReport:
+          dt_next: float | None = None, guard=None, on_reject=None) -> MarchReport:
     """Advance `ga` to t_end (dimensionless) with `policy` (FixedSteps or Adaptive), solving
     each step with `solver`; `set_time(t_{n+1})` before each attempt; `on_step(result, Step)`
     after every accepted step, which may return a new (integrator, solver) pair to go on with:
     the same model rebuilt at the same time and state, e.g. on another mesh. `dt_next`: the
     first step to try (default the policy's first; a restart's is its `Step.next_dt`).
     `guard()`: None, or why a converged attempt's state is not admissible (an inverted cell, a
-    field out of range: `fibrotaxis.time.guards`); such an attempt is redone like a failed solve."""
+    field out of range: `fibrotaxis.time.guards`); such an attempt is redone like a failed solve.
+    `on_reject(why)` after every attempt redone, the last (failing) step's included."""
     report = MarchReport()
     h = policy.first() if dt_next is None else dt_next
     while ga.t < t_end * (1 - 1e-12):
@@ -235,6 +236,8 @@ def march(ga, solver, t_end: float, policy, on_step=None, set_time=None,
             rejections += 1
             rejected_iterations += result.iterations
             report.rejected += 1
+            if on_reject is not None:
+                on_reject(why)
             if h_next < policy.dt_floor:
                 report.status = (f"stopped at t = {ga.t:.6g}: the step would fall below "
                                  f"dt_min = {policy.dt_floor:.3g} ({why}; model time units); "
