@@ -18,6 +18,7 @@ from fibrotaxis.meshes import build as build_mesh
 from fibrotaxis.parameters import dimensionless
 from fibrotaxis.run.record import recorder_for
 from fibrotaxis.run.remesh import InterfaceFollower
+from fibrotaxis.run.steady_motion import SteadyMotion
 from fibrotaxis.scene import load as load_scene
 from fibrotaxis.time.steady import continuation
 from fibrotaxis.time.stepping import Step, StepFailure, march
@@ -30,9 +31,10 @@ class WallLimit(RuntimeError):
     checkpoint written: not a failure, `--restart` goes on from there."""
 
 
-class ReachedWall(RuntimeError):
-    """A contact line came within `droplet.stop_at_wall` ε of a side wall: the layer no longer
-    sets the motion, the box does, and the run ends there, completed."""
+class RunEnded(RuntimeError):
+    """The run's answer is in before t_end, and it ends there, completed: a contact line came
+    within `droplet.stop_at_wall` ε of a side wall (the box, no longer the layer, would set the
+    motion), or the droplet's motion is steady (`droplet.steady_window`)."""
 
 
 class OutputFailure(RuntimeError):
@@ -50,6 +52,7 @@ class _Run:
         self.out, self.t_end = out, t_end
         self.max_wall_s, self.started = max_wall_s, time.perf_counter()
         self.stop_gap = scene["droplet"]["stop_at_wall"] if "droplet" in scene else 0.0
+        self.motion_rule = SteadyMotion.from_scene(scene)
         if restart is None:
             self.problem = P.build(scene, comm, dimless)
             P.set_initial_state(self.problem)
@@ -131,17 +134,25 @@ class _Run:
             raise first
 
     def _check_end(self, refresh: bool = False):
-        """End the run (ReachedWall; `solve` writes the checkpoint) once a contact line is
+        """End the run (RunEnded; `solve` writes the checkpoint) once a contact line is
         within `stop_gap` ε of a side wall (`refresh`: the contact lines found anew, not
-        taken from the last recorded step)."""
-        if not self.stop_gap:
-            return
-        found = self.recorder.wall_gap(refresh)
+        taken from the last recorded step), or once the motion is steady."""
+        found = self.recorder.wall_gap(refresh) if self.stop_gap else None
         if found is not None and found[1] <= self.stop_gap:
             t = self.problem.ga.t * self.problem.dimless.time
-            raise ReachedWall(f"the {found[0]} contact line is {found[1]:.3g} eps from its side "
-                              f"wall at t = {t:.6g} s, within droplet.stop_at_wall = "
-                              f"{self.stop_gap:g}")
+            raise RunEnded(f"the {found[0]} contact line is {found[1]:.3g} eps from its side "
+                           f"wall at t = {t:.6g} s, within droplet.stop_at_wall = "
+                           f"{self.stop_gap:g}")
+        verdict = self.motion_verdict()
+        if verdict is not None and self.motion_rule.done(verdict):
+            raise RunEnded(self.motion_rule.reason(verdict))
+
+    def motion_verdict(self) -> dict | None:
+        """The steady-motion rule's verdict on the steps so far (None: no rule)."""
+        if self.motion_rule is None:
+            return None
+        rows = self.recorder.rows
+        return self.motion_rule.assess([r["t_s"] for r in rows], [r["x_c_um"] for r in rows])
 
     def _check_wall(self):
         """Stop (WallLimit; `solve` writes the checkpoint) once this invocation has run
@@ -197,7 +208,7 @@ class _Run:
             march(problem.ga, self.solver, t_end, self.policy, on_step,
                   lambda t: self.problem.set_time(t), self.dt_next, lambda: self.guard(),
                   self.recorder.redone)
-        except (StepFailure, WallLimit, ReachedWall):
+        except (StepFailure, WallLimit, RunEnded):
             self.write_checkpoint(unless_written=True)      # the last good state
             raise
         else:   # a restart with a later t_end goes on from here
@@ -258,7 +269,7 @@ def _execute(run, out: Path, progress: bool) -> dict:
     try:
         try:
             run.solve(run.t_end, progress)
-        except ReachedWall as err:
+        except RunEnded as err:
             ended = str(err)
         except (StepFailure, WallLimit) as err:
             status = str(err)
@@ -293,6 +304,7 @@ def _execute(run, out: Path, progress: bool) -> dict:
         "ended": ended,
         "dofs": problem.dofs,
         "extremes": run.extremes,
+        "steady_motion": run.motion_verdict(),
         "remeshes": [{**e, "t": e["t"] * dimless.time} for e in run.follower.events]
         if run.follower else [],
     }

@@ -94,6 +94,18 @@ _CORE: dict[str, dict[str, Key]] = {
                             "end the run, completed, once a contact line is within this many "
                             "eps of a side wall, where the box and no longer the layer sets "
                             "the motion (0: run to t_end)"),
+        # fibrotaxis.run.steady_motion
+        "steady_window": Key(FLOAT, None, positive,
+                             "end the run, completed, once the velocity over steady_windows "
+                             "successive windows of this length [s] is steady (default: run to "
+                             "t_end); summary.json's `steady_motion` gives v and its error bar"),
+        "steady_windows": Key(int, 3, closed_interval(2, 100), "windows compared"),
+        "steady_rtol": Key(FLOAT, 0.03, open_interval(0.0, 1.0),
+                           "steady: each window's velocity within this fraction of their mean"),
+        "steady_rest": Key(FLOAT, 1e-6, non_negative,
+                           "at rest: every window's speed below this [m/s]"),
+        "steady_after": Key(FLOAT, 0.0, non_negative,
+                            "no window starts before this time [s] (the start-up)"),
     },
     "interface": {
         "x0": Key(FLOAT, REQUIRED, positive, "initial position of the flat interface [m] (tube)"),
