@@ -272,6 +272,24 @@ def _fig6c(out, stdout):
     assert ratios[0] > ratios[1] > 0              # the left ridge the higher, less so when stiff
 
 
+@check("steady_replay.py")
+def _steady_replay(out, stdout):
+    import numpy as np
+    # the stored side-wall run (0.1 s, the droplet slowing from 8 to 2.6 um/s): with windows of
+    # 0.01 s and a 20 % tolerance it is steady after 0.05 s; its v is x_c's change over the
+    # last three windows, recomputed here, and the reference its secant over 0.05-0.1 s
+    row = [c.strip() for c in stdout.strip().splitlines()[-1].strip("|").split("|")]
+    assert row[2] == "steady" and row[8] == "False", row
+    stop, (v, bar), ref = float(row[3]), map(float, row[4].split(" ± ")), float(row[6])
+    series = rows(Path(__file__).parent / "data" / "runs" / "side_wall" / "timeseries.csv")
+    t, x = (np.array([r[k] for r in series]) for k in ("t_s", "x_c_um"))
+    assert 0.03 <= stop < 0.1 and np.min(abs(t - stop)) < 1e-4      # a step's end
+    assert v == pytest.approx((x[np.argmin(abs(t - stop))] - np.interp(stop - 0.03, t, x)) / 0.03,
+                              abs=0.06)
+    assert ref == pytest.approx((np.interp(0.1, t, x) - np.interp(0.05, t, x)) / 0.05, abs=0.06)
+    assert 0 < bar < 0.2 * v and v > ref    # still slowing: the stop's v is above the later one
+
+
 @check("contact_line_study.py")
 def _contact_line_study(out, stdout):
     import sys

@@ -44,6 +44,7 @@ TINY = {
     "scene_docs.py": ["--out", "{out}"],
     # four cases: three complete, the thin cap is refused by a scene rule before any compute
     "stability.py": ["--quick", "--jobs", "2", "--out", "{out}"],
+    "steady_replay.py": ["{runs}", "--window", "0.01", "--rtol", "0.2", "--after", "0"],
     "static_wetting.py": ["--eps", "24e-6", "--t-end", "2e-6", "--stiffer", "10", "--out",
                           "{out}"],
     "turek_hron.py": ["--cases", "cfd1", "--levels", "2", "--table-level", "2", "--out",
