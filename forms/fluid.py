@@ -63,10 +63,15 @@ def gradient_outflow(v, phi, viscosity, n, ds):
     return -viscosity * ufl.inner(ufl.grad(v).T * n, phi) * ds
 
 
-def momentum(v, v_dot, p, phi, sigma, viscosity, ale, dx):
+def momentum(v, v_dot, p, phi, sigma, viscosity, ale, dx, conservative=False):
     """∫ [∂t v + (∇ₓv)(v − w)]·φ + σ : ∇ₓφ dx (+ the hoop term (−p + 2η* v_r/r) φ_r/r when
-    axisymmetric)."""
+    axisymmetric). `conservative`: the inertia as [∂t(J v)|_X / J + ∇ₓ·(v ⊗ (v − w))]·φ,
+    which with ∂t J = J ∇ₓ·w (the ALE map's own, exactly) is the convective one plus
+    (∇ₓ·v) v·φ: the same in the continuum, not for a discrete v that is divergence-free only
+    weakly."""
     inertia = ufl.inner(v_dot + ale.grad(v) * (v - ale.w), phi)     # ∂t v|_X + (∇ₓv)(v − w)
+    if conservative:
+        inertia += ale.div(v) * ufl.inner(v, phi)                    # (∇ₓ·v) v·φ
     stress = ufl.inner(sigma, ale.grad(phi))                         # σ : ∇ₓφ
     if ale.radius is not None:
         r = ale.radius

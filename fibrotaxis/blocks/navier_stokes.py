@@ -50,7 +50,8 @@ def momentum(ctx, phi):
     phase = ctx.uses("cahn_hilliard")
     korteweg = cahn_hilliard.korteweg_stress(ctx) if phase else None
     sigma = fluid.cauchy_stress(Y.v, Y.p, eta, ale, korteweg)
-    F = fluid.momentum(Y.v, Yd.v, Y.p, phi, sigma, eta, ale, ctx.dx_fluid)
+    conservative = ctx.scene["numerics"]["ale_momentum"] == "conservative"
+    F = fluid.momentum(Y.v, Yd.v, Y.p, phi, sigma, eta, ale, ctx.dx_fluid, conservative)
     if phase and korteweg is None:
         F += cahn_hilliard.capillary_force(ctx, phi)
     return F

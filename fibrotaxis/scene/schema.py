@@ -232,6 +232,9 @@ _CORE: dict[str, dict[str, Key]] = {
         "capillary_force": Key(str, "potential", choice("potential", "korteweg"),
                                "surface tension as c grad(mu) (with the Korteweg traction on a "
                                "deformable wall), or as the paper's Korteweg stress"),
+        "ale_momentum": Key(str, "convective", choice("convective", "conservative"),
+                            "the momentum's inertia: dt v + (grad v)(v - w) (the paper's), or "
+                            "dt(J v)/J + div(v (v - w)), which adds (div v) v"),
     },
     "outputs": {
         "every": Key(int, 10, positive, "write fields every n accepted steps"),
