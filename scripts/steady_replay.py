@@ -3,7 +3,7 @@ have ended, and how far is the velocity it would have reported from the run's ow
 reference window?
 
     python scripts/steady_replay.py results/study/fig6b-a [more folders] \
-        [--window 0.022] [--windows 3] [--rtol 0.03] [--after 0.02] [--reference 0.1 0.3]
+        [--window 0.04] [--windows 3] [--rtol 0.05] [--after 0.02] [--reference 0.1 0.3]
 
 For each run (a sweep's runs/*/, or run folders), the rule of `fibrotaxis.run.steady_motion` is
 applied to the time series as it stood after every step. Printed per run: the stop time, the
@@ -68,10 +68,10 @@ def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("folders", nargs="+", type=Path)
-    p.add_argument("--window", type=float, default=0.022, help="window [s] (default 4 t0 of "
-                   "Fig. 6, t0 = eta1 R / gamma = 5.5 ms)")
+    p.add_argument("--window", type=float, default=0.04, help="window [s] (default: 7 t0 of "
+                   "Fig. 6, t0 = eta1 R / gamma = 5.5 ms, two of its late steps)")
     p.add_argument("--windows", type=int, default=3)
-    p.add_argument("--rtol", type=float, default=0.03)
+    p.add_argument("--rtol", type=float, default=0.05)
     p.add_argument("--rest", type=float, default=1e-6, help="[m/s]")
     p.add_argument("--after", type=float, default=0.02, help="[s]")
     p.add_argument("--reference", type=float, nargs=2, metavar=("A", "B"),

@@ -27,7 +27,7 @@ class SteadyMotion:
 
     window: float
     windows: int = 3
-    rtol: float = 0.03
+    rtol: float = 0.05
     rest: float = 1e-6
     after: float = 0.0
 

@@ -100,7 +100,7 @@ _CORE: dict[str, dict[str, Key]] = {
                              "successive windows of this length [s] is steady (default: run to "
                              "t_end); summary.json's `steady_motion` gives v and its error bar"),
         "steady_windows": Key(int, 3, closed_interval(2, 100), "windows compared"),
-        "steady_rtol": Key(FLOAT, 0.03, open_interval(0.0, 1.0),
+        "steady_rtol": Key(FLOAT, 0.05, open_interval(0.0, 1.0),
                            "steady: each window's velocity within this fraction of their mean"),
         "steady_rest": Key(FLOAT, 1e-6, non_negative,
                            "at rest: every window's speed below this [m/s]"),
