@@ -5,6 +5,7 @@ with the SLURM profile). A real 2-point sweep runs in tests/test_scripts.py (fig
 
 import fcntl
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -123,22 +124,26 @@ def test_a_figure_of_another_model_has_its_own_default_folder():
     assert R.output_folder(parse(["--with", "surface_stress", "--out", "x"])) == Path("x")
 
 
-def _stub_run(folder: Path, status: str, velocity: float):
+def _stub_run(folder: Path, status: str, velocity: float, steady: dict | None = None):
     folder.mkdir(parents=True)
     (folder / "scene.toml").write_text('[scene]\nname = "fig6b"\nphysics = []\n')
     (folder / "timeseries.csv").write_text("t_s,uy_L_um,uy_R_um,alpha_L_deg,alpha_R_deg\n"
                                            "0.1,1,2,3,4\n0.2,5,6,7,8\n")
     summary = {"status": status, "velocity_um_per_s": velocity, "travel_um": 1.0, "steps": 2,
                "rejected_steps": 0, "newton_iterations": 8, "wall_s": 1.0, "dofs": 10,
-               "t_end_s": 0.2, "dimensionless": {"zeta": 0.05}}
+               "t_end_s": 0.2, "dimensionless": {"zeta": 0.05}, "steady_motion": steady}
     (folder / "summary.json").write_text(json.dumps(summary))
 
 
 def test_gather_one_row_per_point(tmp_path):
     plan = Plan("fig6b", tmp_path, grid={"fibers.k1": [1e3, 6e3, 50e3]})
-    _stub_run(plan.folder("k1-1000"), "completed", 100.0)
+    _stub_run(plan.folder("k1-1000"), "completed", 100.0,
+              {"state": "steady", "velocity_um_per_s": 99.0, "error_um_per_s": 2.0})
     _stub_run(plan.folder("k1-6000"), "stopped at t = 0.1: Newton", 50.0)
     rows = gather(plan)
+    assert (rows[0]["steady_state"], rows[0]["v_steady_um_per_s"],
+            rows[0]["v_steady_error_um_per_s"]) == ("steady", 99.0, 2.0)
+    assert rows[1]["steady_state"] == "" and math.isnan(rows[1]["v_steady_um_per_s"])
     assert [r["point"] for r in rows] == ["k1-1000", "k1-6000", "k1-50000"]
     assert rows[0]["fibers.k1"] == 1e3 and rows[0]["velocity_um_per_s"] == 100.0
     assert rows[0]["uy_L_um"] == 5 and rows[0]["alpha_R_deg"] == 8 and rows[0]["zeta"] == 0.05

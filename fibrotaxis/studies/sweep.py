@@ -30,11 +30,15 @@ from fibrotaxis.scene import SceneError, load, sweep_points
 
 __all__ = ["Plan", "point_name", "run_point", "gather", "snakemake", "SweepBusy", "COLUMNS"]
 
+#: the columns from summary.json's `steady_motion` (the steady stop's verdict; empty without it)
+STEADY = {"steady_state": "state", "v_steady_um_per_s": "velocity_um_per_s",
+          "v_steady_error_um_per_s": "error_um_per_s"}
 #: the gathered per-run numbers (sweep.csv), after the swept keys
 COLUMNS = ["status", "velocity_um_per_s", "travel_um", "uy_L_um", "uy_R_um", "alpha_L_deg",
            "alpha_R_deg", "zeta", "steps", "rejected_steps", "newton_iterations",
            "newton_iterations_rejected", "wall_s", "dofs",
-           "t_end_s", "mass_drift_rel", "energy_increase_max", "min_det_F", "c_min", "c_max"]
+           "t_end_s", "mass_drift_rel", "energy_increase_max", "min_det_F", "c_min", "c_max",
+           *STEADY]
 #: the columns that come from summary.json's `extremes`
 EXTREMES = ("min_det_F", "c_min", "c_max")
 
@@ -252,6 +256,9 @@ def gather(plan: Plan, path: Path | None = None) -> list[dict]:
                                                       "alpha_R_deg")})
             row["zeta"] = s["dimensionless"].get("zeta", float("nan"))
             row.update({c: s.get("extremes", {}).get(c, float("nan")) for c in EXTREMES})
+            verdict = s.get("steady_motion") or {}
+            row.update({c: verdict.get(key, "" if c == "steady_state" else float("nan"))
+                        for c, key in STEADY.items()})
         rows.append(row)
     path = Path(path) if path else plan.out / "sweep.csv"
     with open(path, "w", newline="") as f:
