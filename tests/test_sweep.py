@@ -113,6 +113,12 @@ def test_a_sweep_with_a_block_added_runs_it_in_every_point(tmp_path):
     assert not without.scenes["theta_deg-120"].uses("fibers")
     with pytest.raises(SceneError, match="--without surface_stress"):
         Plan("fig6b", tmp_path, remove=["surface_stress"])
+    # the block's required key may be the grid's: each point is checked with its own value
+    swept = Plan("fig6b", tmp_path, add=["surface_stress"],
+                 grid={"surface_stress.gamma_sv": [0.02, 0.08]})
+    assert [s["surface_stress"]["gamma_sv"] for s in swept.scenes.values()] == [0.02, 0.08]
+    with pytest.raises(SceneError, match=r"sweep point .*surface_stress\.gamma_sv"):
+        Plan("fig6b", tmp_path, add=["surface_stress"], grid={"fibers.k1": [1e3]})
 
 
 def test_a_figure_of_another_model_has_its_own_default_folder():

@@ -26,7 +26,7 @@ from pathlib import Path
 import tomli_w
 
 from fibrotaxis.analysis.rundata import RunData
-from fibrotaxis.scene import SceneError, load, sweep_points
+from fibrotaxis.scene import SceneError, load, parse_override, sweep_points
 
 __all__ = ["Plan", "point_name", "run_point", "gather", "snakemake", "SweepBusy", "COLUMNS"]
 
@@ -93,18 +93,26 @@ class Plan:
             raise SceneError(f"sweep 't_end' = {self.t_end!r}: must be > 0 (seconds)")
         if self.max_wall_s is not None and not self.max_wall_s > 0:
             raise SceneError(f"sweep 'max_wall_s' = {self.max_wall_s!r}: must be > 0 (seconds)")
-        # a wrong key, value or block stops here, before any run
-        base = load(self.scene, self.set, self.add, self.remove)
         if self.cases is not None:
             points = [dict(case) for case in self.cases]
         elif self.grid is None:
+            base = load(self.scene, self.set, self.add, self.remove)
             points = base.sweep_points() if base["sweep"]["grid"] else [{}]
         else:
             points = sweep_points({"sweep": {"grid": self.grid}})
         self.points = {point_name(p): p for p in points}
         if len(self.points) != len(points):
             raise SceneError(f"sweep of {self.scene}: two points share a folder name")
-        self.scenes = {name: base.with_overrides(p) for name, p in self.points.items()}
+        # a wrong key, value or block stops here, before any run; each point is validated with
+        # its own values, which may give a key that an added block needs
+        self.scenes = {name: self._point_scene(p) for name, p in self.points.items()}
+
+    def _point_scene(self, point: dict):
+        overrides = {**dict(parse_override(s) for s in self.set), **point}
+        try:
+            return load(self.scene, overrides, self.add, self.remove)
+        except SceneError as err:
+            raise SceneError(f"sweep point {point}: {err}" if point else str(err)) from None
 
     @classmethod
     def from_config(cls, config: dict) -> "Plan":
