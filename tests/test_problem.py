@@ -25,6 +25,23 @@ def test_fields_follow_the_blocks(fig3):
     assert list(fig3.fields.names) == list(dict.fromkeys(declared)) and declared.count("v") == 2
 
 
+def test_the_velocity_degree_raises_v_and_u_and_the_pressure_with_them(fig3):
+    """numerics.velocity_degree = 3: v and u in P3, p in P2 (Taylor-Hood), c and mu in P1; a
+    quadrature too low for it is refused before any compute."""
+    from fibrotaxis import compat
+    p3 = P.build(scene.load("fig3", {**COARSE, "numerics.eps": 40e-6,
+                                     "numerics.velocity_degree": 3,
+                                     "numerics.quadrature_degree": 6}), MPI.COMM_SELF)
+    for problem, k in ((fig3, 2), (p3, 3)):
+        degrees = {n: compat.element_degree(problem.fields.collapsed(n)[0])
+                   for n in problem.fields.names}
+        assert degrees == {"v": k, "u": k, "p": k - 1, "c": 1, "mu": 1}
+    assert p3.y.x.array.size > 2 * fig3.y.x.array.size
+    with pytest.raises(scene.SceneError,
+                       match=r"'numerics\.quadrature_degree' = 4 must be at least 6"):
+        scene.load("fig3", {"numerics.velocity_degree": 3})
+
+
 def test_named_values_refuse_unknown_fields(fig3):
     Y = fig3.fields.split(fig3.y)
     assert set(Y) == {"v", "p", "c", "mu", "u"} and Y.c is Y["c"]

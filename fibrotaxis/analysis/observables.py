@@ -193,8 +193,9 @@ def max_speed(problem, where: str = "all") -> float:
     n = v.function_space.dofmap.index_map.size_local
     speed = np.linalg.norm(v.x.array.reshape(-1, d)[:n], axis=1)
     if where != "all":
-        c2 = fem.Function(compat.function_space(problem.mesh, "Lagrange", 2))
-        c2.interpolate(problem.field("c"))  # P1 ⊂ P2: exact at the velocity nodes
+        degree = compat.element_degree(v.function_space)
+        c2 = fem.Function(compat.function_space(problem.mesh, "Lagrange", degree))
+        c2.interpolate(problem.field("c"))  # P1 ⊂ P2, P3: exact at the velocity nodes
         liquid = c2.x.array[:n] > 0.5
         speed = speed[liquid if where == "liquid" else ~liquid]
     local = speed.max() if speed.size else 0.0

@@ -4,6 +4,8 @@ Newton solver and the time loop drive it from outside (fibrotaxis.time.stepping,
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import ufl
 from dolfinx import fem
@@ -45,8 +47,9 @@ class Problem:
         self.mesh = mesh = meshdata.mesh
         num = scene["numerics"]
         self.steady = num["steady"]
-        self.fields = Fields(mesh, _union([f for name, b in BLOCKS.items() if scene.uses(name)
-                                           for f in b.fields]))
+        self.fields = Fields(mesh, _with_degree(_union([f for name, b in BLOCKS.items()
+                                                        if scene.uses(name) for f in b.fields]),
+                                                num["velocity_degree"]))
         self.y = fem.Function(self.fields.W, name="state")
         self.ga = GeneralizedAlpha(self.y, dimless.steps.dt if dimless.steps else 1.0,
                                    num["rho_inf"], self.fields.algebraic)
@@ -177,3 +180,13 @@ def _union(fields):
         if out.setdefault(f.name, f) != f:
             raise ValueError(f"blocks declare field {f.name!r} differently: {out[f.name]} and {f}")
     return list(out.values())
+
+
+#: the fields of the velocity's degree k, and their degree relative to k (Taylor-Hood: p one less)
+VELOCITY_DEGREE = {"v": 0, "u": 0, "p": -1}
+
+
+def _with_degree(fields, k: int):
+    """The fields with v and u of degree k and p of degree k - 1 (the blocks declare k = 2)."""
+    return [dataclasses.replace(f, degree=k + VELOCITY_DEGREE[f.name])
+            if f.name in VELOCITY_DEGREE else f for f in fields]

@@ -64,6 +64,7 @@ class _Part:
         self.problem, self.path, self.scales = problem, path, scales
         mesh = problem.mesh
         self.P1v = compat.function_space(mesh, "Lagrange", 1, (mesh.geometry.dim,))
+        self.P1 = compat.function_space(mesh, "Lagrange", 1)
         with XDMFFile(mesh.comm, str(path), "w") as xdmf, \
                 _geometry_scaled(mesh, scales["length"]):
             xdmf.write_mesh(mesh)
@@ -74,10 +75,10 @@ class _Part:
                 xdmf.write_function(self.field(name), t_s)
 
     def field(self, name: str) -> fem.Function:
-        """A P1 copy of a field of the accepted state (P2 ones interpolated), in its SI unit."""
+        """A P1 copy of a field of the accepted state (higher degrees interpolated), in SI units."""
         f = self.problem.field(name)
         if compat.element_degree(f.function_space) > 1:
-            g = fem.Function(self.P1v, name=name)
+            g = fem.Function(self.P1v if f.ufl_shape else self.P1, name=name)
             g.interpolate(f)
             f = g
         if name in QUANTITY:

@@ -169,6 +169,15 @@ def _mesh_motion(s: dict) -> None:
         fail("a deformable solid in a fluid needs the 'mesh_motion' block")
 
 
+def _quadrature(s: dict) -> None:
+    """The quadrature integrates a product of two velocity-degree polynomials exactly."""
+    num = s["numerics"]
+    if num["quadrature_degree"] < 2 * num["velocity_degree"]:
+        fail(f"'numerics.quadrature_degree' = {num['quadrature_degree']} must be at least "
+             f"{2 * num['velocity_degree']} (twice 'numerics.velocity_degree' = "
+             f"{num['velocity_degree']})")
+
+
 # --- the linear solver's ------------------------------------------------------------------------
 
 def field_groups(physics: list) -> list[list[str]]:
@@ -259,7 +268,7 @@ def _fieldsplit_schur(s: dict) -> None:
 RULES = (_required_numbers, _time_keys, channel_keys, inflow, tube, layer_solid, _step_sizes,
          resolution, contact_line_size, droplet_fits, clear_of_walls, relaxed_cap_fits,
          droplet_thick, droplet_path, follow_interface, symmetric_mesh, half_domain, _mesh_motion,
-         solid_alone)
+         solid_alone, _quadrature)
 #: the rules of the linear solver, checked after the blocks' own
 SOLVER_RULES = (_fieldsplit, _fieldsplit_schur)
 

@@ -177,7 +177,13 @@ _CORE: dict[str, dict[str, Key]] = {
                       "adaptive: smallest step [s] before the run stops (default dt / 10^6)"),
         "dt_max": Key(FLOAT, None, positive, "adaptive: largest step [s] (default t_end / 10)"),
         "rho_inf": Key(FLOAT, 0.5, closed_interval(0.0, 1.0), "generalized-alpha spectral radius"),
-        "quadrature_degree": Key(int, 4, positive, "quadrature degree of every form"),
+        "quadrature_degree": Key(int, 4, positive,
+                                 "quadrature degree of every form (at least twice "
+                                 "velocity_degree)"),
+        "velocity_degree": Key(int, 2, choice(2, 3),
+                               "degree of the velocity v and the displacement u (the "
+                               "pressure's is one less, Taylor-Hood): 3 is an order higher "
+                               "on the same mesh, the ridge tip's too, at twice the dofs"),
         "newton_rtol": Key(FLOAT, T.NEWTON_RTOL, positive,
                            "Newton: per-field residual relative to the first"),
         "newton_atol": Key(FLOAT, T.NEWTON_ATOL, positive, "Newton: per-field residual, absolute"),
