@@ -68,14 +68,26 @@ def measure(run: RunData, window: tuple[float, float]) -> dict:
     return row
 
 
+#: what a group's rows share, by name: the scene's name, then (section, key, default)
+GROUP = (("fibers", "k1", None), ("fibers", "energy", "printed"), ("solid", "E", None),
+         ("solid", "material", "neo_hookean"), ("wetting", "theta_deg", None),
+         ("fibers", "beta_deg", None), ("numerics", "eps", None),
+         ("surface_stress", "gamma_sv", None), ("numerics", "velocity_degree", 2))
+
+
 def group_key(run: RunData) -> tuple:
     """The scene and its swept values but the contact lines' size."""
     sc = run.scene
-    fibers = sc.get("fibers", {})
-    solid = sc.get("solid", {})
-    return (sc["scene"]["name"], fibers.get("k1"), fibers.get("energy", "printed"), solid.get("E"),
-            solid.get("material", "neo_hookean"), sc.get("wetting", {}).get("theta_deg"),
-            fibers.get("beta_deg"), sc["numerics"]["eps"])
+    return (sc["scene"]["name"],
+            *(sc.get(section, {}).get(key, default) for section, key, default in GROUP))
+
+
+def header(key: tuple, window) -> str:
+    name, k1, energy, E, material, theta, beta, eps, gamma_sv, degree = key
+    extra = (f", gamma_SV = {gamma_sv} N/m" if gamma_sv is not None else "") + \
+        (f", P{degree} velocity and displacement" if degree != 2 else "")
+    return (f"{name}: k1 = {k1} Pa ({energy}), E = {E} Pa ({material}), theta = {theta}, "
+            f"beta = {beta}, eps = {eps * 1e6:g} um{extra}; window {window[0]:g}-{window[1]:g} s")
 
 
 def richardson(rows: list[dict]) -> str:
@@ -120,14 +132,10 @@ def main(argv=None) -> int:
     every = []
     for key, rows in sorted(groups.items(), key=lambda kv: str(kv[0])):
         rows.sort(key=lambda r: r["eps_over_h"])
-        name, k1, energy, E, material, theta, beta, eps = key
-        print(f"\n{name}: k1 = {k1} Pa ({energy}), E = {E} Pa ({material}), theta = {theta}, "
-              f"beta = {beta}, eps = {eps * 1e6:g} um; "
-              f"window {args.window[0]:g}-{args.window[1]:g} s\n")
+        print(f"\n{header(key, args.window)}\n")
         print(table(rows))
         print(f"\n{richardson(rows)}")
-        every += [dict(zip(("scene", "k1", "energy", "E", "material", "theta_deg", "beta_deg",
-                            "eps"), key), **r)
+        every += [dict(zip(("scene", *(name for _, name, _ in GROUP)), key), **r)
                   for r in rows]
     if args.out and every:
         args.out.parent.mkdir(parents=True, exist_ok=True)
