@@ -44,17 +44,21 @@ def _ridges(tmp_path, overrides):
     return ridge.ridge_metrics(x, uy), ridge.ridge_metrics(fine, reference)
 
 
-def test_the_ridge_is_the_roller_layers_small_strain_ridge(tmp_path):
+@pytest.mark.parametrize("degree", [2, pytest.param(3, marks=pytest.mark.slow)])
+def test_the_ridge_is_the_roller_layers_small_strain_ridge(tmp_path, degree):
     """The ridge against the reference on the scene's (roller) base, both sampled at the FE's
     surface nodes (as scripts/static_wetting.py): its height, its width at half height and
-    where it peaks; the bonded base's reference is far off."""
+    where it peaks; the bonded base's reference is far off. The same with v and u in P3
+    (numerics.velocity_degree = 3)."""
     # Measured 2026-12-24 at FAST and on the medium mesh (h = ε/3, 60k dofs, 30 steps, 88 s on
     # one core): height 1.519 against 1.495 µm (+1.6 %) and 1.555 against 1.546 µm (+0.6 %);
     # FWHM +2.7 % and +0.7 %; the peak on the reference's node and 3.9 µm inside it. Bounds:
     # about twice the coarse mesh's errors, 3 % on the height and 5 % on the width, and ε/4 on
     # the peak's place (the diffuse contact line's); the bonded reference (1.207 µm) is 20 %
-    # below the model's ridge.
-    s, x, uy = _surface(tmp_path, {}, FAST, 1e-3)
+    # below the model's ridge. P3 at FAST (64.6k dofs, 2026-12-25): +1.3 % and +2.8 %, the peak
+    # on the reference's node.
+    degrees = {"numerics.velocity_degree": degree, "numerics.quadrature_degree": 2 * degree}
+    s, x, uy = _surface(tmp_path, degrees, FAST, 1e-3)
     fe = ridge.ridge_metrics(x, uy)
     roller, bonded = (ridge.ridge_metrics(x, ridge.scene_reference(s, x * 1e-6, base) * 1e6)
                       for base in ("roller", "bonded"))
