@@ -183,7 +183,8 @@ _CORE: dict[str, dict[str, Key]] = {
         "velocity_degree": Key(int, 2, choice(2, 3),
                                "degree of the velocity v and the displacement u (the "
                                "pressure's is one less, Taylor-Hood): 3 is an order higher "
-                               "on the same mesh, the ridge tip's too, at twice the dofs"),
+                               "at twice the dofs, but under a droplet on a soft layer its "
+                               "ridge tip runs away (docs/studies/contact-lines.md)"),
         "newton_rtol": Key(FLOAT, T.NEWTON_RTOL, positive,
                            "Newton: per-field residual relative to the first"),
         "newton_atol": Key(FLOAT, T.NEWTON_ATOL, positive, "Newton: per-field residual, absolute"),
