@@ -312,3 +312,31 @@ def _contact_line_study(out, stdout):
     assert "no observed order" in richardson(sizes[:2] + [{"eps_over_h": 6, "v_um_per_s": 0.0}])
     growing = [{"eps_over_h": n, "v_um_per_s": v} for n, v in ((4.5, 270), (6, 285), (8, 359))]
     assert "no observed order: the changes grow" in richardson(growing)
+
+
+@check("wall_traction.py")
+def _wall_traction(out, stdout):
+    import re
+    import numpy as np
+    from fibrotaxis.analysis import observables as O
+    from fibrotaxis.meshes import tags as T
+    from fibrotaxis.run.driver import restored
+    table = columns(out / "wall_traction.csv", ["x_m", "fx_N_per_m", "fy_N_per_m"])
+    x, fx, fy = (np.array([r[k] for r in table]) for k in ("x_m", "fx_N_per_m", "fy_N_per_m"))
+    # the nodes' forces add up to the run's consistent force on the surface
+    problem = restored(out / "run")
+    d = problem.dimless
+    total = O.reaction(problem, (T.SURFACE,)) * d.stress * d.length
+    assert [fx.sum(), fy.sum()] == pytest.approx(total, rel=1e-9, abs=1e-12 * np.abs(fy).sum())
+    # the mirrored mesh and cap (box 1 mm wide): no net sideways force, and each node's
+    # mirror image pulls alike
+    assert abs(fx.sum()) < 1e-6 * np.abs(fx).sum() and np.all(np.diff(x) > 0)
+    assert np.interp(1e-3 - x, x, fy) == pytest.approx(fy, abs=1e-9 * np.abs(fy).max())
+    # the printed share is the CSV's: the window 284-322 um, 6 um from the printed start
+    total_w, best, start = (float(v) for v in re.search(
+        r"x = 284.0-322.0 um: (\S+) N/m; within 6 um from x = (\S+) um: (\S+) N/m", stdout
+    ).group(1, 3, 2))
+    inside = (x >= 284e-6) & (x <= 322e-6)
+    assert fy[inside].sum() == pytest.approx(total_w, rel=1e-3)
+    near = (x >= start * 1e-6 - 5e-8) & (x < start * 1e-6 + 6e-6)
+    assert fy[near].sum() == pytest.approx(best, rel=1e-3)

@@ -53,6 +53,9 @@ TINY = {
                                "--t-end", "2.0", "--periods", "1", "--out", "{out}"],
     "verify_fluid.py": ["--quick", "--t-end", "0.02", "--out", "{out}"],
     "verify_time_and_solid.py": ["--out", "{out}"],
+    "wall_traction.py": ["--scene", "static_wetting", "--set", "numerics.eps=24e-6", "--set",
+                         "numerics.resolution=coarse", "--set", "outputs.pictures=false",
+                         "--t-end", "2e-5", "--x", "284e-6", "322e-6", "--out", "{out}"],
 }
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import weakref
 
+import dolfinx.fem.petsc
 import numpy as np
 import ufl
 from dolfinx import fem
@@ -145,6 +146,20 @@ def reaction(problem, tags) -> np.ndarray:
         phi.x.array.reshape(-1, d)[on_body, i] = 1.0
         force[i] = -problem.mesh.comm.allreduce(fem.assemble_scalar(form), op=MPI.SUM)
     return force
+
+
+def nodal_wall_forces(problem, tag) -> tuple[np.ndarray, np.ndarray]:
+    """The force the fluid exerts on each velocity node of the facets `tag` (units ρU²L per
+    unit depth in 2D): −R_f(φᵢ) for each node's own shape function, so that their sum over the
+    nodes is `reaction`. Returns (reference coordinates, forces), the owned nodes of this rank."""
+    V, _ = problem.fields.collapsed("v")
+    form = problem.compile(navier_stokes.momentum(problem.state_context(), ufl.TestFunction(V)))
+    vec = dolfinx.fem.petsc.assemble_vector(form)
+    vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+    d, n = problem.mesh.geometry.dim, V.dofmap.index_map.size_local
+    nodes = problem.boundary_dofs("v", tag)
+    nodes = nodes[nodes < n]
+    return V.tabulate_dof_coordinates()[nodes, :d], -vec.array_r.reshape(-1, d)[nodes]
 
 
 #: per problem: tags → (φ, compiled form, nodes); compiled once, then assembled at every step

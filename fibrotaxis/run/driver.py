@@ -23,7 +23,7 @@ from fibrotaxis.scene import load as load_scene
 from fibrotaxis.time.steady import continuation
 from fibrotaxis.time.stepping import Step, StepFailure, march
 
-__all__ = ["run_scene", "resume", "OutputFailure", "WallLimit"]
+__all__ = ["run_scene", "resume", "restored", "OutputFailure", "WallLimit"]
 
 
 class WallLimit(RuntimeError):
@@ -228,6 +228,14 @@ def _restored_problem(scene, comm, dimless, restart: RunState):
             "was written on (another gmsh or dolfinx version?): it cannot be continued here")
     problem.ga.set_state(restart.integrator)
     return problem
+
+
+def restored(out, comm=MPI.COMM_WORLD):
+    """The problem of the run folder `out` at its last checkpoint (its scene, mesh and state):
+    for measuring what the run did not record."""
+    out = Path(out)
+    scene = load_scene(out / "scene.toml")
+    return _restored_problem(scene, comm, dimensionless(scene), RunState.read(out, comm))
 
 
 def run_scene(scene, out, t_end_s=None, comm=MPI.COMM_WORLD, progress=True,
