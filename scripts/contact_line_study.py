@@ -26,6 +26,7 @@ import numpy as np
 
 from fibrotaxis.analysis.rundata import RunData
 from fibrotaxis.geometry import RESOLUTIONS
+from fibrotaxis.scene import SceneError, load
 
 QUANTITIES = ("uy_L_um", "uy_R_um", "fiber_strain_L", "fiber_strain_R", "grad_u_L", "grad_u_R")
 
@@ -75,17 +76,40 @@ GROUP = (("fibers", "k1", None), ("fibers", "energy", "printed"), ("solid", "E",
          ("surface_stress", "gamma_sv", None), ("numerics", "velocity_degree", 2))
 
 
+#: keys that are no setting of the model or its discretisation, or are the study's own size
+NOT_SETTINGS = ("numerics.h_contact_line", "outputs.", "scene.description", "scene.unresolved")
+
+
+def _flat(table: dict) -> dict:
+    return {f"{section}.{key}": value for section, keys in table.items() if isinstance(keys, dict)
+            for key, value in keys.items()}
+
+
+def other_settings(scene: dict) -> str:
+    """The run's settings that differ from its built-in scene's, but those of GROUP and the
+    contact lines' size, as "key=value; ..." (empty for the built-in scene)."""
+    try:
+        base = _flat(load(scene["scene"]["name"]).as_toml_dict())
+    except SceneError:
+        base = {}
+    named = {f"{section}.{key}" for section, key, _ in GROUP}
+    return "; ".join(f"{k}={v}" for k, v in sorted(_flat(scene).items())
+                     if k not in named and not k.startswith(NOT_SETTINGS) and base.get(k) != v)
+
+
 def group_key(run: RunData) -> tuple:
-    """The scene and its swept values but the contact lines' size."""
+    """The scene and all its settings but the contact lines' size."""
     sc = run.scene
     return (sc["scene"]["name"],
-            *(sc.get(section, {}).get(key, default) for section, key, default in GROUP))
+            *(sc.get(section, {}).get(key, default) for section, key, default in GROUP),
+            other_settings(sc))
 
 
 def header(key: tuple, window) -> str:
-    name, k1, energy, E, material, theta, beta, eps, gamma_sv, degree = key
+    name, k1, energy, E, material, theta, beta, eps, gamma_sv, degree, other = key
     extra = (f", gamma_SV = {gamma_sv} N/m" if gamma_sv is not None else "") + \
-        (f", P{degree} velocity and displacement" if degree != 2 else "")
+        (f", P{degree} velocity and displacement" if degree != 2 else "") + \
+        (f"; {other}" if other else "")
     return (f"{name}: k1 = {k1} Pa ({energy}), E = {E} Pa ({material}), theta = {theta}, "
             f"beta = {beta}, eps = {eps * 1e6:g} um{extra}; window {window[0]:g}-{window[1]:g} s")
 
@@ -98,6 +122,8 @@ def richardson(rows: list[dict]) -> str:
     a, b, c = done[-3:]
     r1, r2 = b["eps_over_h"] / a["eps_over_h"], c["eps_over_h"] / b["eps_over_h"]
     d1, d2 = b["v_um_per_s"] - a["v_um_per_s"], c["v_um_per_s"] - b["v_um_per_s"]
+    if min(r1, r2) < 1.02:
+        return "two of the three finest runs have the same size: no observed order"
     if abs(r1 / r2 - 1) > 0.02 or d1 * d2 <= 0:
         return (f"no observed order (size ratios {r1:.3g}, {r2:.3g}; changes {d1:+.3g}, "
                 f"{d2:+.3g} um/s)")
@@ -135,7 +161,7 @@ def main(argv=None) -> int:
         print(f"\n{header(key, args.window)}\n")
         print(table(rows))
         print(f"\n{richardson(rows)}")
-        every += [dict(zip(("scene", *(name for _, name, _ in GROUP)), key), **r)
+        every += [dict(zip(("scene", *(name for _, name, _ in GROUP), "other"), key), **r)
                   for r in rows]
     if args.out and every:
         args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -312,6 +312,7 @@ def _contact_line_study(out, stdout):
     assert "no observed order" in richardson(sizes[:2] + [{"eps_over_h": 6, "v_um_per_s": 0.0}])
     growing = [{"eps_over_h": n, "v_um_per_s": v} for n, v in ((4.5, 270), (6, 285), (8, 359))]
     assert "no observed order: the changes grow" in richardson(growing)
+    assert "the same size" in richardson([growing[0], growing[0], dict(growing[0], v_um_per_s=1)])
 
 
 @check("wall_traction.py")
