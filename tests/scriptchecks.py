@@ -333,11 +333,15 @@ def _wall_traction(out, stdout):
     # mirror image pulls alike
     assert abs(fx.sum()) < 1e-6 * np.abs(fx).sum() and np.all(np.diff(x) > 0)
     assert np.interp(1e-3 - x, x, fy) == pytest.approx(fy, abs=1e-9 * np.abs(fy).max())
-    # the printed share is the CSV's: the window 284-322 um, 6 um from the printed start
-    total_w, best, start = (float(v) for v in re.search(
-        r"x = 284.0-322.0 um: (\S+) N/m; within 6 um from x = (\S+) um: (\S+) N/m", stdout
-    ).group(1, 3, 2))
+    # the printed stretch is the CSV's: the window 284-322 um, half its force from the start
+    total_w, length, start = (float(v) for v in re.search(
+        r"x = 284.0-322.0 um: (\S+) N/m; 50% of it within (\S+) um from x = (\S+) um",
+        stdout).groups())
     inside = (x >= 284e-6) & (x <= 322e-6)
     assert fy[inside].sum() == pytest.approx(total_w, rel=1e-3)
-    near = (x >= start * 1e-6 - 5e-8) & (x < start * 1e-6 + 6e-6)
-    assert fy[near].sum() == pytest.approx(best, rel=1e-3)
+    held = (x >= start * 1e-6 - 5e-9) & (x <= (start + length) * 1e-6 + 5e-9)
+    assert fy[held].sum() >= 0.5 * total_w * (1 - 1e-3) and held.sum() >= 1
+    # no shorter stretch does: one node fewer at either end falls below half
+    idx = np.flatnonzero(held)
+    for fewer in (idx[1:], idx[:-1]):
+        assert fewer.size == 0 or fy[fewer].sum() < 0.5 * total_w
