@@ -183,8 +183,9 @@ _CORE: dict[str, dict[str, Key]] = {
         "velocity_degree": Key(int, 2, choice(2, 3),
                                "degree of the velocity v and the displacement u (the "
                                "pressure's is one less, Taylor-Hood): 3 is an order higher "
-                               "at twice the dofs, but under a droplet on a soft layer its "
-                               "ridge tip runs away (docs/studies/contact-lines.md)"),
+                               "at twice the dofs; under a droplet on a soft layer it has a "
+                               "spurious layer at the solid's surface and its runs stop "
+                               "(docs/studies/contact-lines.md)"),
         "newton_rtol": Key(FLOAT, T.NEWTON_RTOL, positive,
                            "Newton: per-field residual relative to the first"),
         "newton_atol": Key(FLOAT, T.NEWTON_ATOL, positive, "Newton: per-field residual, absolute"),
