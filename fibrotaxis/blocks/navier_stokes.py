@@ -1,4 +1,5 @@
-"""Incompressible Navier–Stokes in ALE form (paper weak form B^f): fields v (P2) and p (P1).
+"""Incompressible Navier–Stokes in ALE form (paper weak form B^f): fields v (P2) and p (P1), or
+P3 and P2 (`numerics.velocity_degree`).
 
     ∫ [∂t v + (∇ₓv)(v − w)]·φ + σ : ∇ₓφ dx + ∫ q ∇ₓ·v dx = 0,   σ = −p I + 2 η* ∇ₓˢv
 

@@ -1,7 +1,8 @@
 """The deformable solid in first-order form on the reference configuration (paper weak form
-B^s, forms.solid): the displacement u (P2) and the velocity v (P2), the fluid's own v where
-there is a fluid (one field, continuous across the interface: the kinematic condition; the
-traction balance is natural). Without a fluid (the channel's CSM cases) the solid is alone.
+B^s, forms.solid): the displacement u and the velocity v (P2; `numerics.velocity_degree`), the
+fluid's own v where there is a fluid (one field, continuous across the interface: the
+kinematic condition; the traction balance is natural). Without a fluid (the channel's CSM
+cases) the solid is alone.
 
     ∫ ρₛ ∂t v·φ + P(F) : ∇_X φ − ρₛ b·φ dX + ∫ (∂t u − v)·ψ dX = 0   (solid cells)
 
