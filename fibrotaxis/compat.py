@@ -135,6 +135,14 @@ def function_space(mesh, family: str, degree: int, shape: tuple[int, ...] = ()):
     return dolfinx.fem.functionspace(mesh, _element(mesh, family, degree, shape))
 
 
+def own_space(V):
+    """A space on V's mesh with V's element and a dofmap of its own (for a collapsed sub-space:
+    `fibrotaxis.problem.spaces.collapse`)."""
+    if _OLD:
+        return dolfinx.fem.FunctionSpace(V.mesh, V.ufl_element())
+    return dolfinx.fem.functionspace(V.mesh, V.ufl_element())
+
+
 def quadrature_space(mesh, degree: int):
     """Scalar values at the points of the default quadrature rule of `degree` (integrals of its
     functions with that rule are exact sums over the points)."""

@@ -4,9 +4,13 @@ Schur complements against LU; the solver's own parts are tests/test_solve.py's).
 
 import numpy as np
 import pytest
+import ufl
+from dolfinx import fem
 from mpi4py import MPI
 
 from fibrotaxis import blocks, problem as P, scene
+from fibrotaxis.meshes import tags as T
+from fibrotaxis.problem import boundary
 from meshtools import COARSE
 
 
@@ -25,13 +29,18 @@ def test_fields_follow_the_blocks(fig3):
     assert list(fig3.fields.names) == list(dict.fromkeys(declared)) and declared.count("v") == 2
 
 
-def test_the_velocity_degree_raises_v_and_u_and_the_pressure_with_them(fig3):
+@pytest.fixture(scope="module")
+def p3():
+    """The static ridge in P3 (coarse): its mirrored mesh has cells whose edges run against
+    their neighbours'."""
+    return P.build(scene.load("static_wetting", {**COARSE, "numerics.velocity_degree": 3,
+                                                 "numerics.quadrature_degree": 6}), MPI.COMM_SELF)
+
+
+def test_the_velocity_degree_raises_v_and_u_and_the_pressure_with_them(fig3, p3):
     """numerics.velocity_degree = 3: v and u in P3, p in P2 (Taylor-Hood), c and mu in P1; a
     quadrature too low for it is refused before any compute."""
     from fibrotaxis import compat
-    p3 = P.build(scene.load("fig3", {**COARSE, "numerics.eps": 40e-6,
-                                     "numerics.velocity_degree": 3,
-                                     "numerics.quadrature_degree": 6}), MPI.COMM_SELF)
     for problem, k in ((fig3, 2), (p3, 3)):
         degrees = {n: compat.element_degree(problem.fields.collapsed(n)[0])
                    for n in problem.fields.names}
@@ -40,6 +49,50 @@ def test_the_velocity_degree_raises_v_and_u_and_the_pressure_with_them(fig3):
     with pytest.raises(scene.SceneError,
                        match=r"'numerics\.quadrature_degree' = 4 must be at least 6"):
         scene.load("fig3", {"numerics.velocity_degree": 3})
+
+
+def _smooth(x):
+    """A vector field no P3 space holds, as numpy (for interpolate) and UFL."""
+    sin = ufl.sin if isinstance(x, ufl.SpatialCoordinate) else np.sin
+    return (x[0] ** 3 + x[1], sin(3 * x[1]) + x[0] * x[1])
+
+
+def _on_own_space(problem, name):
+    f = fem.Function(problem.fields.collapsed(name)[0])
+    f.interpolate(lambda x: np.vstack(_smooth(x)))
+    return f
+
+
+def _squared(expr, measure):
+    return fem.assemble_scalar(fem.form(ufl.inner(expr, expr) * measure))
+
+
+def test_the_fields_own_spaces_are_conforming_in_p3(fig3, p3):
+    """A P3 field's copy on its own space (`collapsed`, as the guards, the diagnostics and the
+    output take it) is the mixed state's field: continuous, and equal to it (dolfinx's own
+    collapse keeps the mixed space's edge dofs, and forms on its space see jumps of the
+    function's size across the edges whose orientation their cells disagree on); a Dirichlet
+    condition with a function on it as value sets that function's trace. Up to degree 2 the
+    pairing is dolfinx's."""
+    g = ufl.as_vector(_smooth(ufl.SpatialCoordinate(p3.mesh)))
+    ds = ufl.Measure("ds", domain=p3.mesh, subdomain_data=p3.meshdata.facet_tags)
+    for name in ("v", "u"):
+        V, dofs = p3.fields.collapsed(name)
+        y = fem.Function(p3.fields.W)
+        y.x.array[dofs] = _on_own_space(p3, name).x.array
+        part = p3.fields.split(y)[name]
+        assert _squared(ufl.jump(part), ufl.dS) < 1e-20
+        assert _squared(part - g, ufl.dx) < 1e-8 * _squared(g, ufl.dx)
+        copy = fem.Function(V)
+        copy.x.array[:] = y.x.array[dofs]
+        assert _squared(ufl.jump(copy), ufl.dS) < 1e-20
+        assert _squared(copy - part, ufl.dx) < 1e-20
+    y = fem.Function(p3.fields.W)
+    fem.set_bc(y.x.array, [boundary.dirichlet(p3, "v", T.FLUID_TOP, _on_own_space(p3, "v"))])
+    trace = p3.fields.split(y)["v"] - g
+    assert _squared(trace, ds(T.FLUID_TOP)) < 1e-8 * _squared(g, ds(T.FLUID_TOP))
+    for name in fig3.fields.names:
+        assert np.array_equal(fig3.fields.collapsed(name)[1], fig3.fields.sub(name).collapse()[1])
 
 
 def test_named_values_refuse_unknown_fields(fig3):

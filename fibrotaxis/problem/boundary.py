@@ -44,17 +44,15 @@ def _facets(problem, tag):
 
 
 def dirichlet(problem, name, tag, value=None, component=None):
-    """Field `name` (or one component) = value (callable of x, or a Function on the collapsed
-    sub-space; default 0) on the facets of `tag`."""
-    sub = problem.fields.sub(name)
-    sub = sub if component is None else sub.sub(component)
-    Vs, _ = sub.collapse()
+    """Field `name` (or one component) = value (callable of x, or a Function on its own space,
+    `Fields.collapsed`; default 0) on the facets of `tag`."""
+    fields = problem.fields
+    Vs, _ = fields.collapsed(name, component)
     g = value if isinstance(value, fem.Function) else fem.Function(Vs)
     if callable(value) and not isinstance(value, fem.Function):
         g.interpolate(value)
-    dofs = fem.locate_dofs_topological((sub, Vs), problem.mesh.topology.dim - 1,
-                                       _facets(problem, tag))
-    return fem.dirichletbc(g, dofs, sub)
+    dofs = fields.locate(name, problem.mesh.topology.dim - 1, _facets(problem, tag), component)
+    return fem.dirichletbc(g, dofs, fields.sub(name, component))
 
 
 def walls(problem, name, cap, cap_all, sides, sides_all):
@@ -94,11 +92,9 @@ def inside_dofs(problem, name, cell_tag, interface_tag, fields=None):
     for dim in (tdim, tdim - 1):  # dolfinx 0.9 asks for entity-to-cell connectivity
         mesh.topology.create_connectivity(dim, tdim)
     fields = fields or problem.fields
-    sub = fields.sub(name)
     Vs, _ = fields.collapsed(name)
-    inside = fem.locate_dofs_topological((sub, Vs), tdim, ct.indices[ct.values == cell_tag])
-    on_surface = fem.locate_dofs_topological((sub, Vs), tdim - 1,
-                                             _facets(problem, interface_tag))
+    inside = fields.locate(name, tdim, ct.indices[ct.values == cell_tag])
+    on_surface = fields.locate(name, tdim - 1, _facets(problem, interface_tag))
     keep = ~np.isin(inside[1], on_surface[1])
     return [inside[0][keep], inside[1][keep]], Vs
 
@@ -124,11 +120,10 @@ def pressure_gauge(problem):
     constant; with a deformable wall the pressure level loads the solid and is determined, and a
     gauge would drop one incompressibility equation and break mirror symmetry)."""
     box = problem.meshdata.spec.box
-    sub = problem.fields.sub("p")
-    Q, _ = sub.collapse()
-    dofs = fem.locate_dofs_geometrical(
-        (sub, Q), lambda x: np.isclose(x[0], box[0]) & np.isclose(x[1], box[1]))
-    return fem.dirichletbc(fem.Function(Q), dofs, sub)
+    Q, to_mixed = problem.fields.collapsed("p")
+    own = fem.locate_dofs_geometrical(
+        Q, lambda x: np.isclose(x[0], box[0]) & np.isclose(x[1], box[1]))
+    return fem.dirichletbc(fem.Function(Q), [to_mixed[own], own], problem.fields.sub("p"))
 
 
 def layer(problem):

@@ -7,12 +7,51 @@ from typing import Sequence
 
 import numpy as np
 import ufl
+from dolfinx import fem
 
 from fibrotaxis import compat
 from fibrotaxis.blocks import Field
 from fibrotaxis.solve import owned
 
-__all__ = ["Named", "Fields"]
+__all__ = ["Named", "Fields", "collapse"]
+
+
+def collapse(W, sub, part):
+    """(V, dofs): the sub-space `sub` of the mixed space W as a space of its own, and dofs[j] the
+    dof of W that V's dof j is. `part(y)` is the sub-space's part of a Function y on W (UFL).
+
+    dolfinx's `sub.collapse()` is right up to degree 2. From degree 3 on (two dofs on an edge)
+    its space is not conforming (dolfinx 0.5.2 and 0.9.0): it keeps the mixed space's edge dof
+    order, which the mixed element's kernels transform cell by cell, under an element whose
+    dofmap is expected to be permuted already, so a function copied through it jumps across
+    every edge whose orientation differs between its cells (tests/test_spaces.py). There the
+    pairing is read off the mixed function itself: y holds its own dof numbers, and `part(y)`
+    interpolated into V (the kernels of an Expression transform as the forms' do) gives at
+    each dof of V the number of the dof of W that is 1 there."""
+    V0, dofs0 = sub.collapse()
+    dofs0 = np.asarray(dofs0, dtype=np.int32)
+    if compat.element_degree(V0) < 3:
+        return V0, dofs0
+    V = compat.own_space(V0)
+    numbers = fem.Function(W)
+    numbers.x.array[dofs0] = dofs0
+    paired = fem.Function(V)
+    compat.interpolate_expression(paired, part(numbers))
+    dofs = np.rint(paired.x.array).astype(np.int32)
+    owned_V = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
+    owned_W = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
+    if (np.abs(paired.x.array - dofs).max(initial=0.0) > 1e-6
+            or not np.array_equal(np.sort(dofs), np.sort(dofs0))
+            or not np.array_equal(dofs < owned_W, np.arange(len(dofs)) < owned_V)):
+        raise RuntimeError("collapse: the sub-space's dofs do not pair one to one with its own "
+                           "space's, owned with owned")
+    return V, dofs
+
+
+def unrolled(V, blocks: np.ndarray) -> np.ndarray:
+    """The dofs (x.array indices) of V's blocks (nodes)."""
+    bs = V.dofmap.index_map_bs
+    return (np.asarray(blocks)[:, None] * bs + np.arange(bs)).ravel().astype(np.int32)
 
 
 class Named(Mapping):
@@ -64,15 +103,29 @@ class Fields:
     def differential(self) -> tuple[str, ...]:
         return tuple(f.name for f in self.fields if not f.algebraic)
 
-    def sub(self, name: str):
-        """The sub-space of a field (for Dirichlet conditions)."""
-        return self.W.sub(self.names.index(name))
+    def sub(self, name: str, component: int | None = None):
+        """The sub-space of a field, or of one component of a vector field."""
+        sub = self.W.sub(self.names.index(name))
+        return sub if component is None else sub.sub(component)
 
-    def collapsed(self, name: str):
-        """(collapsed space, its dofs in the mixed space) of a field (cached)."""
-        if name not in self._collapsed:
-            self._collapsed[name] = self.sub(name).collapse()
-        return self._collapsed[name]
+    def collapsed(self, name: str, component: int | None = None):
+        """(the field's own space, its dofs in the mixed space) of a field or one component of
+        it (cached; `collapse`)."""
+        key = (name, component)
+        if key not in self._collapsed:
+            i = self.names.index(name)
+            part = (lambda y: ufl.split(y)[i]) if component is None else \
+                (lambda y: ufl.split(y)[i][component])
+            self._collapsed[key] = collapse(self.W, self.sub(name, component), part)
+        return self._collapsed[key]
+
+    def locate(self, name: str, dim: int, entities, component: int | None = None) -> list:
+        """[mixed-space dofs, own-space dofs] of a field (or component) on mesh entities of
+        dimension `dim`, unrolled: the pairs of a Dirichlet condition whose value is a Function
+        on the own space."""
+        V, to_mixed = self.collapsed(name, component)
+        own = unrolled(V, fem.locate_dofs_topological(V, dim, entities))
+        return [to_mixed[own], own]
 
     def split(self, function) -> Named:
         """The components of a mixed Function (or UFL expression of one), by name."""
