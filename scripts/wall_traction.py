@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
+from fibrotaxis import compat  # noqa: F401  (VTK before dolfinx)
 from fibrotaxis import scene as sc
 from fibrotaxis.analysis import observables as O
 from fibrotaxis.problem.boundary import fluid_solid_interface

@@ -38,13 +38,16 @@ def p3():
 
 
 def test_the_velocity_degree_raises_v_and_u_and_the_pressure_with_them(fig3, p3):
-    """numerics.velocity_degree = 3: v and u in P3, p in P2 (Taylor-Hood), c and mu in P1; a
-    quadrature too low for it is refused before any compute."""
+    """numerics.velocity_degree = 3: v and u in P3, p in P2 (Taylor-Hood), c and mu in P1;
+    numerics.phase_degree = 2: c and mu in P2; a quadrature too low for the velocity is
+    refused before any compute."""
     from fibrotaxis import compat
-    for problem, k in ((fig3, 2), (p3, 3)):
+    phase2 = P.build(scene.load("fig3", {**COARSE, "numerics.eps": 40e-6,
+                                         "numerics.phase_degree": 2}), MPI.COMM_SELF)
+    for problem, k, m in ((fig3, 2, 1), (p3, 3, 1), (phase2, 2, 2)):
         degrees = {n: compat.element_degree(problem.fields.collapsed(n)[0])
                    for n in problem.fields.names}
-        assert degrees == {"v": k, "u": k, "p": k - 1, "c": 1, "mu": 1}
+        assert degrees == {"v": k, "u": k, "p": k - 1, "c": m, "mu": m}
     assert p3.y.x.array.size > 2 * fig3.y.x.array.size
     with pytest.raises(scene.SceneError,
                        match=r"'numerics\.quadrature_degree' = 4 must be at least 6"):

@@ -47,9 +47,9 @@ class Problem:
         self.mesh = mesh = meshdata.mesh
         num = scene["numerics"]
         self.steady = num["steady"]
-        self.fields = Fields(mesh, _with_degree(_union([f for name, b in BLOCKS.items()
-                                                        if scene.uses(name) for f in b.fields]),
-                                                num["velocity_degree"]))
+        self.fields = Fields(mesh, _with_degrees(_union([f for name, b in BLOCKS.items()
+                                                         if scene.uses(name) for f in b.fields]),
+                                                 num))
         self.y = fem.Function(self.fields.W, name="state")
         self.ga = GeneralizedAlpha(self.y, dimless.steps.dt if dimless.steps else 1.0,
                                    num["rho_inf"], self.fields.algebraic)
@@ -182,11 +182,12 @@ def _union(fields):
     return list(out.values())
 
 
-#: the fields of the velocity's degree k, and their degree relative to k (Taylor-Hood: p one less)
-VELOCITY_DEGREE = {"v": 0, "u": 0, "p": -1}
+#: the fields whose degree a numerics key sets: (key, offset); Taylor-Hood: p one below v
+DEGREES = {"v": ("velocity_degree", 0), "u": ("velocity_degree", 0), "p": ("velocity_degree", -1),
+           "c": ("phase_degree", 0), "mu": ("phase_degree", 0)}
 
 
-def _with_degree(fields, k: int):
-    """The fields with v and u of degree k and p of degree k - 1 (the blocks declare k = 2)."""
-    return [dataclasses.replace(f, degree=k + VELOCITY_DEGREE[f.name])
-            if f.name in VELOCITY_DEGREE else f for f in fields]
+def _with_degrees(fields, numerics: dict):
+    """The fields at the degrees `numerics` sets (the blocks declare its defaults)."""
+    return [dataclasses.replace(f, degree=numerics[DEGREES[f.name][0]] + DEGREES[f.name][1])
+            if f.name in DEGREES else f for f in fields]

@@ -182,10 +182,13 @@ _CORE: dict[str, dict[str, Key]] = {
                                  "velocity_degree)"),
         "velocity_degree": Key(int, 2, choice(2, 3),
                                "degree of the velocity v and the displacement u (the "
-                               "pressure's is one less, Taylor-Hood): 3 is an order higher "
-                               "at twice the dofs; under a droplet on a soft layer it has a "
-                               "spurious layer at the solid's surface and its runs stop "
-                               "(docs/studies/contact-lines.md)"),
+                               "pressure's is one less, Taylor-Hood; c and mu stay P1): 3 "
+                               "is an order higher in v and u at twice the dofs "
+                               "(docs/studies/contact-lines.md#p3-at-the-tip)"),
+        "phase_degree": Key(int, 1, choice(1, 2),
+                            "degree of the phase field c and the chemical potential mu: 2 "
+                            "resolves the interface and the contact line an order higher "
+                            "(docs/studies/contact-lines.md)"),
         "newton_rtol": Key(FLOAT, T.NEWTON_RTOL, positive,
                            "Newton: per-field residual relative to the first"),
         "newton_atol": Key(FLOAT, T.NEWTON_ATOL, positive, "Newton: per-field residual, absolute"),
