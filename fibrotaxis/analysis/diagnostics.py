@@ -114,10 +114,11 @@ class RidgeTips:
 
 def level_set_points(c, level: float = 0.5, displacement=None, plane=None) -> np.ndarray:
     """Points where a P1 field crosses `level` (a field of higher degree: its P1 interpolant):
-    on every mesh edge whose end values straddle it, the linear interpolant's zero. With a P1 vector `displacement` on the same
-    dof layout, the deformed points. With `plane` = (axis, value), only on the edges that lie in
-    that plane of the reference mesh (a section through nodes), and without that coordinate.
-    Gathered on every rank, shape (n, gdim) (gdim - 1 with `plane`)."""
+    on every mesh edge whose end values straddle it, the linear interpolant's zero. With a P1
+    vector `displacement` on the same dof layout, the deformed points. With `plane` = (axis,
+    value), only on the edges that lie in that plane of the reference mesh (a section through
+    nodes), and without that coordinate. Gathered on every rank, shape (n, gdim) (gdim - 1
+    with `plane`)."""
     if compat.element_degree(c.function_space) > 1:   # its P1 interpolant
         c1 = fem.Function(compat.function_space(c.function_space.mesh, "Lagrange", 1))
         c1.interpolate(c)

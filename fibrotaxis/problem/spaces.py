@@ -24,7 +24,7 @@ def collapse(W, sub, part):
     its space is not conforming (dolfinx 0.5.2 and 0.9.0): it keeps the mixed space's edge dof
     order, which the mixed element's kernels transform cell by cell, under an element whose
     dofmap is expected to be permuted already, so a function copied through it jumps across
-    every edge whose orientation differs between its cells (tests/test_spaces.py). There the
+    every edge whose orientation differs between its cells (tests/test_problem.py). There the
     pairing is read off the mixed function itself: y holds its own dof numbers, and `part(y)`
     interpolated into V (the kernels of an Expression transform as the forms' do) gives at
     each dof of V the number of the dof of W that is 1 there."""
