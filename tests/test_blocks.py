@@ -57,7 +57,7 @@ def test_the_dynamic_wall_condition_is_refused_on_a_solid():
 
 def _solid(**keys):
     sol = {"rho_s": 1000.0, "E": 3e3, "E_left": None, "E_right": None, "nu": 0.25,
-           "material": "neo_hookean", "gravity": None}
+           "material": "neo_hookean", "bulk_modulus": "3d", "gravity": None}
     return {"solid": dict(sol, **keys), "geometry": {"solid_thickness": 50e-6}}
 
 
@@ -70,6 +70,8 @@ def test_the_solid_moduli_in_the_stress_unit():
     assert svk.kappa is None and svk.lmbda == 3e3 * 0.25 / (1.25 * 0.5) / 1.34
     # E = 2 mu (1 + nu): the shear modulus recovers Young's
     assert 2 * s.mu * 1.25 * 1.34 == pytest.approx(3e3, rel=1e-15)
+    printed = solid.scaled(_solid(bulk_modulus="printed_stress"), DROPLET)
+    assert printed.mu == s.mu and printed.kappa == 3e3 / (3 * 1.25) / 1.34
 
 
 def test_a_stiffness_gradient_gives_profiles_of_every_modulus():
@@ -114,13 +116,17 @@ def test_each_fiber_family_scaled_with_its_upsilon():
     assert fibers.families({}) == [] and len(fibers.families(table)) == 2
 
 
-def test_the_hgo_fiber_energy_is_the_printed_one_at_half_the_k1():
-    """k₁/(2k₂)(exp(k₂⟨H−1⟩²) − 1) is k₁/k₂(...) with k₁ halved; Υ stays that of the given k₁."""
+def test_the_other_fiber_energies_are_the_printed_one_at_another_k1():
+    """k₁/(2k₂)(exp(k₂⟨H−1⟩²) − 1) is k₁/k₂(...) with k₁ halved, k₁/k₂²(...) with k₁/k₂; Υ stays
+    that of the given k₁."""
     family = {"k1": 6e3, "k2": 7.0, "beta_deg": 40.0, "direction": None, "switch_delta": 0.0}
     table = {"solid": {"rho_s": 1000.0}, "fluid": FLUID, "geometry": {"box": [1e-3, 5e-4]}}
-    (printed,), (hgo,) = (fibers.scaled(dict(table, fibers=dict(family, energy=e, additional=[])),
-                                        DROPLET) for e in ("printed", "hgo"))
+    (printed,), (hgo,), (stress,) = (
+        fibers.scaled(dict(table, fibers=dict(family, energy=e, additional=[])), DROPLET)
+        for e in ("printed", "hgo", "printed_stress"))
     assert hgo.k1 == printed.k1 / 2 and hgo.Upsilon == printed.Upsilon
+    assert stress.k1 == pytest.approx(printed.k1 / 7.0, rel=1e-15)
+    assert stress.Upsilon == printed.Upsilon
 
 
 def test_the_fluids_viscosity_in_each_scaling():

@@ -73,6 +73,22 @@ def test_paper_dimensionless_stress_and_its_two_typos():
         assert np.abs(ours - printed).max() > 1e-3 * np.abs(ours).max()
 
 
+def test_the_printed_stress_keys_give_the_printed_p_star():
+    """fibers.energy = solid.bulk_modulus = "printed_stress" make the scene's stress the paper's
+    P* as printed, both typos included (the choice its code may have made)."""
+    keys = {"fibers.energy": "printed_stress", "solid.bulk_modulus": "printed_stress"}
+    d = dimensionless(scene.load("fig3", keys))
+    s, fam = d.solid, d.fibers[0]
+    a = np.array(fam.direction)
+    for _ in range(5):
+        F = random_F(2, 0.15)
+        ours = V.closed_form_P(F, s.kappa / s.rho_s, s.mu / s.rho_s,
+                               [(fam.k1 / s.rho_s, fam.k2, a)])
+        printed = V.paper_P_star(F, d.Oh, d.zeta, d.nu, 1 / s.rho_s, d.Upsilon, d.k2, a,
+                                 printed=True)
+        assert np.abs(ours - printed).max() < 1e-11 * np.abs(ours).max()
+
+
 @pytest.mark.parametrize("beta_deg", [0.0, 45.0, 90.0])
 def test_homogeneous_stretch_matches_semi_analytical(beta_deg):
     """Uniaxial stress at λ = 1.2 along, at 45° and across the fibers: FE traction on the

@@ -12,6 +12,10 @@ from fibrotaxis.blocks.keys import (FLOAT, REQUIRED, Key, choice, closed_interva
 
 from fibrotaxis.blocks.block import Block, Scaled, Scales
 
+#: the fiber energy's factor in units of k1/k2, per `energy` form, as a function of k2
+ENERGY_FACTOR = {"printed": lambda k2: 1.0, "hgo": lambda k2: 0.5,
+                 "printed_stress": lambda k2: 1.0 / k2}
+
 #: the keys of one fiber family (the [fibers] table, and each of its `additional` ones)
 FAMILY_KEYS = {
     "k1": Key(FLOAT, REQUIRED, non_negative, "fiber stiffness k1 [Pa]"),
@@ -21,13 +25,13 @@ FAMILY_KEYS = {
     "direction": Key(list, None, unit_vector, "fiber unit vector in the reference configuration"),
     "switch_delta": Key(FLOAT, 0.0, non_negative,
                         "width of the smoothed tension switch in H - 1 (0: sharp, as the paper)"),
-    "energy": Key(str, "printed", choice("printed", "hgo"),
-                  "the energy's factor: k1/k2 (exp(k2 <H-1>^2) - 1) as the paper prints it, or "
+    "energy": Key(str, "printed", choice(*ENERGY_FACTOR),
+                  "the energy's factor: k1/k2 (exp(k2 <H-1>^2) - 1) as the paper prints it; "
                   "k1/(2 k2) (...) of Holzapfel, Gasser & Ogden, on which Nolan et al. 2014 "
-                  "build (the same law at half the k1)"),
+                  "build (the same law at half the k1); or k1/k2^2 (...), whose stress is the "
+                  "printed P*'s fiber term 4 Upsilon/k2 F exp(...) (H-1) A (the same law at "
+                  "k1/k2)"),
 }
-#: the fiber energy's factor in units of k1/k2, per `energy` form
-ENERGY_FACTOR = {"printed": 1.0, "hgo": 0.5}
 
 
 @dataclass(frozen=True)
@@ -66,7 +70,7 @@ def scaled(s: dict, scales: Scales) -> tuple[FiberParams, ...]:
     out = []
     for fam in families(s):
         U_fam = fam["k1"] * f["eta1"] ** 2 / (sol["rho_s"] * f["gamma"] ** 2) if f is not None else None
-        k1 = fam["k1"] * ENERGY_FACTOR[fam["energy"]]
+        k1 = fam["k1"] * ENERGY_FACTOR[fam["energy"]](fam["k2"])
         out.append(FiberParams(k1=k1 / scales.stress, k2=fam["k2"],
                                direction=fiber_direction(fam, dim),
                                switch_delta=fam["switch_delta"], Upsilon=U_fam))

@@ -25,6 +25,10 @@ from fibrotaxis.blocks.block import Block, Complement, Field, Scaled, Scales
 
 #: matrix strain energies of the solid (fibrotaxis.forms.solid)
 MATERIALS = ("neo_hookean", "neo_hookean_plane_strain", "saint_venant_kirchhoff")
+#: the neo-Hookean bulk modulus κ from E and ν: the paper's formulas give E/(3(1 − 2ν)); its
+#: printed P* has (1 + ν) there, i.e. κ = E/(3(1 + ν)) (docs/model.md)
+BULK_MODULUS = {"3d": lambda E, nu: E / (3 * (1 - 2 * nu)),
+                "printed_stress": lambda E, nu: E / (3 * (1 + nu))}
 
 
 class Profile(NamedTuple):
@@ -65,7 +69,8 @@ def scaled(s: dict, scales: Scales) -> SolidParams:
     if sol["material"] == "saint_venant_kirchhoff":
         lmbda = _per_end([E * nu / ((1 + nu) * (1 - 2 * nu)) / stress for E in Es])
     else:
-        kappa = _per_end([E / (3 * (1 - 2 * nu)) / stress for E in Es])
+        bulk = BULK_MODULUS[sol["bulk_modulus"]]
+        kappa = _per_end([bulk(E, nu) / stress for E in Es])
     g, t = scales.gravity, s["geometry"]["solid_thickness"]
     return SolidParams(rho_s=sol["rho_s"] / scales.density, mu=mu, kappa=kappa, lmbda=lmbda,
                        gravity=tuple(x * scales.length / scales.velocity**2 for x in g)
@@ -83,10 +88,15 @@ def stiffness(s: dict) -> str | None:
     return None
 
 
-def plane_strain_in_2d(s: dict) -> str | None:
-    """The 3D neo-Hookean law in plane strain is a 2D material."""
-    if s["solid"]["material"] == "neo_hookean_plane_strain" and len(s["geometry"]["box"]) != 2:
+def material_consistent(s: dict) -> str | None:
+    """The 3D neo-Hookean law in plane strain is a 2D material; St. Venant–Kirchhoff has no
+    bulk modulus of its own."""
+    sol = s["solid"]
+    if sol["material"] == "neo_hookean_plane_strain" and len(s["geometry"]["box"]) != 2:
         return "'solid.material' = 'neo_hookean_plane_strain' is a 2D law: this box is 3D"
+    if sol["material"] == "saint_venant_kirchhoff" and sol["bulk_modulus"] != "3d":
+        return ("'solid.bulk_modulus' must be '3d' for 'solid.material' = "
+                "'saint_venant_kirchhoff' (its Lame constants come from E, nu)")
     return None
 
 
@@ -133,10 +143,14 @@ BLOCK = Block(
                         "matrix strain energy: the paper's neo-Hookean (in 2D its d = 2 "
                         "isochoric split), the 3D neo-Hookean in plane strain (2D only), or St. "
                         "Venant-Kirchhoff (Lame constants of E, nu; plane strain in 2D)"),
+        "bulk_modulus": Key(str, "3d", choice(*BULK_MODULUS),
+                            "the neo-Hookean bulk modulus: E/(3(1-2nu)) from the paper's "
+                            "formulas, or E/(3(1+nu)), whose stress is the printed P*'s "
+                            "volumetric term Oh^2 (rho1/rho_s)/(6 zeta (1+nu)) F (J^2-1) C^-1"),
         "gravity": Key(list, None, each(finite, (2, 3)),
                        "body force per unit mass on the solid [m/s^2], a vector (default none)"),
     }},
-    rules=(stiffness, plane_strain_in_2d),
+    rules=(stiffness, material_consistent),
     scaled=Scaled("solid", scaled, constants=False),
     fields=(Field("u", "Lagrange", 2, vector=True, algebraic=False),
             Field("v", "Lagrange", 2, vector=True, algebraic=False)),
