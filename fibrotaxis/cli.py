@@ -35,9 +35,9 @@ PINNING_POINTS_PER_EPS = 3.0
 #: lines where h <= eps / this and h <= the Cahn-Hilliard diffusion length sqrt(M eta1) times
 #: DIFFUSION_LENGTHS_PER_H (-0.7 % at eps = 20 um, h = eps/4.5 = 0.83 of it; -1.5 % at 40 um,
 #: eps/6 = 1.26 of it; -14 % at eps/4.5 = 1.68 of it; -32 % at 20 um, eps/3;
-#: docs/studies/convergence.md#convergence-in-h). A fast one is not converged there: Fig. 6B's
-#: (300-500 um/s) rises by 30 % from eps/4.5 to eps/8 (docs/studies/contact-lines.md), which its
-#: scenes say up front ([scene] unresolved).
+#: docs/studies/convergence.md#convergence-in-h). A fast one has no converged value: Fig. 6B's
+#: (300-500 um/s) rises by 30 % from eps/4.5 to eps/8 and again to eps/12, as its ridge tip
+#: sharpens (docs/studies/contact-lines.md), which its scenes say up front ([scene] unresolved).
 CONVERGED_POINTS_PER_EPS = RESOLUTIONS["fine"]
 DIFFUSION_LENGTHS_PER_H = 1.3
 #: k1/E above which the sharp fiber switch stalls Newton: Fig. 3's set-up ran at k1/E = 100

@@ -108,7 +108,7 @@ def test_a_figure_scene_run_with_no_flags_resolves_its_contact_lines_or_says_not
     s = scene.load(name)
     assert s["numerics"]["resolution"] == "fine" and cli.contact_line_warning(s) is None
     assert s["numerics"]["follow_interface"] == (name in ("fig3", "fig4_durotaxis", "fig5"))
-    assert ("not converged" in s["scene"]["unresolved"]) == name.startswith("fig6")
+    assert ("no converged value" in s["scene"]["unresolved"]) == name.startswith("fig6")
 
 
 def test_fibers_too_stiff_for_the_sharp_switch_are_said_up_front():
