@@ -254,8 +254,8 @@ def _fig6b(out, stdout):
     rise = number(got["v from k1 = 1 to 6 kPa [%]"]["ours"])
     assert rise == pytest.approx(100 * (high["v_um_per_s"] / low["v_um_per_s"] - 1), abs=0.1)
     # the scene's unresolved note, beside the claims and in their setting
-    assert "note: the velocity is not converged in h at the contact lines" in stdout
-    assert "not converged" in json.loads((out / "claims.json").read_text())["setting"]["note"]
+    assert "note: the velocity has no converged value in h at the contact lines" in stdout
+    assert "no converged value" in json.loads((out / "claims.json").read_text())["setting"]["note"]
 
 
 @check("fig6c.py")

@@ -103,7 +103,7 @@ def test_a_figure_scene_run_with_no_flags_resolves_its_contact_lines_or_says_not
     velocity converges (no warning). The fine band follows the droplet in Figs. 3-5 and covers
     its path in Fig. 6 (6A's centre start needs the mirrored mesh; 6B and 6C ran on the path
     band, docs/studies/figure-runs.md), as the figure scripts run them. Fig. 6's velocities
-    are not converged there, and its scenes say so before any compute."""
+    have no converged value there, and its scenes say so before any compute."""
     from fibrotaxis import cli
     s = scene.load(name)
     assert s["numerics"]["resolution"] == "fine" and cli.contact_line_warning(s) is None
